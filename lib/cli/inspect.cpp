@@ -1,0 +1,120 @@
+// grasplab inspect FILE.urdf [--json]
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "grasplab/assets.hpp"
+#include "grasplab/urdf_loader.hpp"
+
+namespace grasplab::cli {
+
+namespace {
+
+nlohmann::json vec(const btVector3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
+
+nlohmann::json pose(const btTransform& t) {
+  btScalar r, p, y;
+  t.getBasis().getEulerZYX(y, p, r);
+  return {{"xyz", vec(t.getOrigin())}, {"rpy", nlohmann::json::array({r, p, y})}};
+}
+
+nlohmann::json toJson(const RobotModel& m) {
+  nlohmann::json links = nlohmann::json::array();
+  for (const Link& l : m.links) {
+    nlohmann::json shapes = nlohmann::json::array();
+    for (const CollisionShape& c : l.collisions) {
+      nlohmann::json s{{"kind", toString(c.kind)}, {"origin", pose(c.origin_in_link)}, {"margin_m", c.margin_m}};
+      if (c.kind == ShapeKind::Box) s["size_m"] = vec(c.box_size);
+      if (c.kind == ShapeKind::Cylinder) s["radius_m"] = c.radius_m, s["length_m"] = c.length_m;
+      if (c.kind == ShapeKind::Sphere) s["radius_m"] = c.radius_m;
+      if (c.kind == ShapeKind::ConvexHull) s["hull_vertices"] = c.hull_points.size(), s["source"] = c.source;
+      shapes.push_back(s);
+    }
+    links.push_back({{"name", l.name},
+                     {"mass_kg", l.inertial.mass_kg},
+                     {"com_m", vec(l.inertial.principal_frame.getOrigin())},
+                     {"principal_moments_kgm2", vec(l.inertial.principal_moments)},
+                     {"parent_joint", l.parent_joint < 0 ? nlohmann::json() : nlohmann::json(m.joints[static_cast<std::size_t>(l.parent_joint)].name)},
+                     {"contact_material", l.contact_material},
+                     {"lateral_friction", l.contact.lateral_friction},
+                     {"collision_shapes", shapes}});
+  }
+  nlohmann::json joints = nlohmann::json::array();
+  for (const Joint& j : m.joints) {
+    nlohmann::json o{{"name", j.name},
+                     {"type", toString(j.type)},
+                     {"parent", m.links[static_cast<std::size_t>(j.parent_link)].name},
+                     {"child", m.links[static_cast<std::size_t>(j.child_link)].name},
+                     {"origin", pose(j.origin)}};
+    if (j.movable()) o["axis"] = vec(j.axis);
+    if (j.has_limits) o["lower"] = j.lower, o["upper"] = j.upper;
+    if (j.movable()) o["effort_limit"] = j.effort_limit, o["velocity_limit"] = j.velocity_limit;
+    o["mimic"] = j.mimic ? nlohmann::json{{"joint", m.joints[static_cast<std::size_t>(j.mimic->leader_joint)].name},
+                                          {"multiplier", j.mimic->multiplier},
+                                          {"offset", j.mimic->offset}}
+                         : nlohmann::json();
+    joints.push_back(o);
+  }
+  nlohmann::json frames = nlohmann::json::array();
+  for (const Frame& f : m.frames)
+    frames.push_back({{"name", f.name}, {"link", m.links[static_cast<std::size_t>(f.link)].name}, {"origin", pose(f.in_link)}});
+  nlohmann::json poses = nlohmann::json::array();
+  for (const NaturalPose& p : m.natural_poses) poses.push_back({{"name", p.name}, {"on_surface", pose(p.on_surface)}});
+  return {{"name", m.name},          {"source", m.source_file},
+          {"links", links},          {"joints", joints},
+          {"frames", frames},        {"natural_poses", poses},
+          {"dof", m.dof()},          {"independent_dof", m.independentDof()},
+          {"total_mass_kg", m.totalMass()}};
+}
+
+void printText(const RobotModel& m) {
+  std::cout << "robot " << m.name << "  (" << m.source_file << ")\n"
+            << "links " << m.links.size() << ", joints " << m.joints.size() << ", degrees of freedom " << m.dof()
+            << " (" << m.independentDof() << " independent), total mass " << std::fixed << std::setprecision(4)
+            << m.totalMass() << " kg\n\n";
+  std::cout << std::left << std::setw(26) << "link" << std::right << std::setw(10) << "mass kg" << "  shapes\n";
+  for (const Link& l : m.links) {
+    std::cout << std::left << std::setw(26) << l.name << std::right << std::setw(10) << std::setprecision(4)
+              << l.inertial.mass_kg << "  ";
+    for (std::size_t i = 0; i < l.collisions.size(); ++i) std::cout << (i ? ", " : "") << toString(l.collisions[i].kind);
+    if (l.collisions.empty()) std::cout << "-";
+    std::cout << "  [" << l.contact_material << "]\n";
+  }
+  std::cout << '\n' << std::left << std::setw(30) << "joint" << std::setw(11) << "type" << "parent -> child, axis, limits\n";
+  for (const Joint& j : m.joints) {
+    std::cout << std::left << std::setw(30) << j.name << std::setw(11) << toString(j.type)
+              << m.links[static_cast<std::size_t>(j.parent_link)].name << " -> " << m.links[static_cast<std::size_t>(j.child_link)].name;
+    if (j.movable())
+      std::cout << std::setprecision(3) << ", axis (" << j.axis.x() << ' ' << j.axis.y() << ' ' << j.axis.z() << ')';
+    if (j.has_limits) std::cout << ", [" << j.lower << ", " << j.upper << ']';
+    if (j.mimic)
+      std::cout << ", mimics " << m.joints[static_cast<std::size_t>(j.mimic->leader_joint)].name << " x" << j.mimic->multiplier
+                << (j.mimic->offset != 0 ? " + offset" : "");
+    std::cout << '\n';
+  }
+  if (!m.frames.empty()) {
+    std::cout << "\nframes (massless links folded into their parents):";
+    for (const Frame& f : m.frames) std::cout << ' ' << f.name;
+    std::cout << '\n';
+  }
+}
+
+}  // namespace
+
+Action addInspect(CLI::App& app, const CommonOptions& common) {
+  auto file = std::make_shared<std::string>();
+  auto json = std::make_shared<bool>(false);
+  app.add_option("file", *file, "URDF file")->required();
+  app.add_flag("--json", *json, "machine-readable output (links, joints, dof, total_mass_kg, ...)");
+  return [file, json, &common]() {
+    std::string assets = common.assets.empty() ? defaultAssetDirectory() : common.assets;
+    const UrdfLoadOptions options = defaultLoadOptions(assets, common.package_path);
+    const auto model = loadUrdfFile(*file, options);
+    if (*json) std::cout << toJson(*model).dump(2) << '\n';
+    else printText(*model);
+    return 0;
+  };
+}
+
+}  // namespace grasplab::cli

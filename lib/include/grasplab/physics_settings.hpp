@@ -1,0 +1,39 @@
+// Physics settings of a GraspLab world. Every number that shapes the simulation lives here with
+// its documented default; experiment descriptors override them (data, not code).
+#pragma once
+
+#include <array>
+
+namespace grasplab {
+
+struct PhysicsSettings {
+  // --- Integration
+  double time_step_s = 0.001;                       // s; 1 kHz (thin objects tunnel at 240 Hz)
+  std::array<double, 3> gravity_mps2{0.0, 0.0, -9.81};  // m/s^2, world frame
+
+  // --- Constraint solver (btMultiBodyConstraintSolver, sequential impulses)
+  int solver_iterations = 50;                // iterations per step
+  double solver_residual_threshold = 1e-7;   // stop early once the least-squares residual is below
+  double joint_erp = 0.2;                    // error reduction for joint limits and couplings
+  double contact_erp = 0.08;                 // error reduction for contact penetration (erp2)
+  double friction_erp = 0.2;                 // error reduction for friction anchors
+  double linear_slop_m = 1e-5;               // m; penetration allowed before correction
+  double warmstarting_factor = 0.1;          // fraction of the last impulse reused
+
+  // --- Collision
+  double collision_margin_m = 0.001;         // m; shapes are shrunk by it so outer sizes hold
+  int convex_multipoint_iterations = 3;      // perturbation iterations for multi-point contact
+  int convex_multipoint_min_points = 3;      // (box and cylinder faces get several points)
+
+  // --- Bodies
+  double linear_damping = 0.0;               // 1/s; btMultiBody default 0.04 replaced on purpose
+  double angular_damping = 0.0;              // 1/s
+  double max_joint_velocity_radps = 100.0;   // rad/s (or m/s); Bullet's coordinate clamp
+  bool allow_sleeping = false;               // resting bodies keep being simulated
+
+  // --- Joint limits and mimic couplings (constraints inside one robot)
+  double joint_limit_max_torque_nm = 1000.0;  // N m (or N); most a limit may push
+  double mimic_max_torque_nm = 100.0;         // N m (or N); most a mimic coupling may transmit
+};
+
+}  // namespace grasplab

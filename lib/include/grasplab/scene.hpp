@@ -1,0 +1,22 @@
+// Helpers for placing objects on support surfaces.
+#pragma once
+
+#include <LinearMath/btTransform.h>
+
+#include "grasplab/model.hpp"
+
+namespace grasplab {
+
+class Body;
+
+// World pose of an object's root link frame when it rests in natural pose `pose_index` on a
+// surface whose frame (origin on the surface, z the outward normal) is `surface_world`, moved
+// along the surface so that the object's centre of mass is above the surface frame's origin.
+// Throws std::out_of_range for a missing pose.
+btTransform restingPose(const RobotModel& object, int pose_index, const btTransform& surface_world);
+
+// Frame (origin on the surface, z along the outward normal, x as close to the link's x as the
+// normal allows) of a body's declared support surface `index`, in the world.
+btTransform supportSurfaceFrame(const Body& body, int index);
+
+}  // namespace grasplab

@@ -1,0 +1,108 @@
+#include "mesh_loader.hpp"
+
+#include <LinearMath/btConvexHullComputer.h>
+
+#include <algorithm>
+#include <assimp/Importer.hpp>
+#include <assimp/config.h>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+#include <cctype>
+#include <cmath>
+
+namespace grasplab::detail {
+
+namespace {
+
+bool endsWithCaseless(const std::string& s, const std::string& suffix) {
+  if (s.size() < suffix.size()) return false;
+  for (std::size_t i = 0; i < suffix.size(); ++i)
+    if (std::tolower(static_cast<unsigned char>(s[s.size() - suffix.size() + i])) != suffix[i]) return false;
+  return true;
+}
+
+void collect(const aiScene& scene, const aiNode& node, const aiMatrix4x4& parent, const aiMatrix4x4& fix,
+             const btVector3& scale, MeshParts& out) {
+  const aiMatrix4x4 transform = parent * node.mTransformation;
+  if (node.mNumMeshes > 0) {
+    std::vector<btVector3> points;
+    for (unsigned m = 0; m < node.mNumMeshes; ++m) {
+      const aiMesh* mesh = scene.mMeshes[node.mMeshes[m]];
+      for (unsigned v = 0; v < mesh->mNumVertices; ++v) {
+        const aiVector3D p = fix * (transform * mesh->mVertices[v]);
+        points.emplace_back(p.x * scale.x(), p.y * scale.y(), p.z * scale.z());
+      }
+      out.vertex_count += mesh->mNumVertices;
+    }
+    if (!points.empty()) out.parts.push_back(std::move(points));
+  }
+  for (unsigned c = 0; c < node.mNumChildren; ++c) collect(scene, *node.mChildren[c], transform, fix, scale, out);
+}
+
+}  // namespace
+
+bool loadMeshParts(const std::string& path, const btVector3& scale, std::size_t max_vertices, MeshParts& out,
+                   std::string& error) {
+  Assimp::Importer importer;
+  // Keep only triangles' vertices; points and lines are no collision geometry.
+  importer.SetPropertyInteger(AI_CONFIG_PP_SBP_REMOVE, aiPrimitiveType_POINT | aiPrimitiveType_LINE);
+  const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_SortByPType |
+                                                     aiProcess_ValidateDataStructure);
+  if (!scene || !scene->mRootNode) {
+    error = std::string("assimp could not read the mesh: ") + importer.GetErrorString();
+    return false;
+  }
+  if (scene->mNumMeshes == 0) {
+    error = "the mesh file holds no triangle meshes";
+    return false;
+  }
+  std::size_t total = 0;
+  for (unsigned m = 0; m < scene->mNumMeshes; ++m) total += scene->mMeshes[m]->mNumVertices;
+  if (total > max_vertices) {
+    error = "the mesh has " + std::to_string(total) + " vertices, more than the limit of " +
+            std::to_string(max_vertices);
+    return false;
+  }
+  // assimp turns a Collada file's up axis into +y (its own convention); URDF is z up, so map
+  // +y back to +z. The unit element arrives as a scale in the root transform.
+  aiMatrix4x4 fix;  // identity
+  if (endsWithCaseless(path, ".dae")) aiMatrix4x4::RotationX(static_cast<float>(M_PI / 2.0), fix);
+  out = MeshParts{};
+  collect(*scene, *scene->mRootNode, aiMatrix4x4(), fix, scale, out);
+  for (const auto& part : out.parts)
+    for (const btVector3& p : part)
+      if (!std::isfinite(p.x()) || !std::isfinite(p.y()) || !std::isfinite(p.z())) {
+        error = "the mesh has a vertex that is not a finite number";
+        return false;
+      }
+  if (out.parts.empty()) {
+    error = "the mesh file holds no vertices";
+    return false;
+  }
+  return true;
+}
+
+bool shrunkConvexHull(const std::vector<btVector3>& points, double margin, std::vector<btVector3>& hull,
+                      double& applied_margin) {
+  if (points.size() < 4) return false;
+  std::vector<double> coords;
+  coords.reserve(points.size() * 3);
+  for (const btVector3& p : points) {
+    coords.push_back(p.x());
+    coords.push_back(p.y());
+    coords.push_back(p.z());
+  }
+  btConvexHullComputer computer;
+  // First the plain hull, to see whether the points span a volume.
+  computer.compute(coords.data(), 3 * sizeof(double), static_cast<int>(points.size()), 0.0, 0.0);
+  if (computer.vertices.size() < 4 || computer.faces.size() < 4) return false;
+  const btScalar shrink =
+      computer.compute(coords.data(), 3 * sizeof(double), static_cast<int>(points.size()), margin, 0.5);
+  if (shrink < 0 || computer.vertices.size() < 4) return false;
+  applied_margin = shrink;
+  hull.assign(computer.vertices.size(), btVector3(0, 0, 0));
+  for (int i = 0; i < computer.vertices.size(); ++i) hull[static_cast<std::size_t>(i)] = computer.vertices[i];
+  return true;
+}
+
+}  // namespace grasplab::detail

@@ -1,0 +1,26 @@
+// Private: mesh files -> point sets (one per part) through assimp.
+#pragma once
+
+#include <LinearMath/btVector3.h>
+
+#include <string>
+#include <vector>
+
+namespace grasplab::detail {
+
+struct MeshParts {
+  std::vector<std::vector<btVector3>> parts;  // m after scale; one point set per node/part
+  std::size_t vertex_count = 0;
+};
+
+// Reads a mesh (STL, OBJ, DAE, ...). Collada files have their unit applied and their up axis
+// mapped to +z. `scale` multiplies every coordinate afterwards. Returns false with a reason.
+bool loadMeshParts(const std::string& path, const btVector3& scale, std::size_t max_vertices, MeshParts& out,
+                   std::string& error);
+
+// Convex hull of a point set shrunk by up to `margin` (clamped to half the hull's inner radius so
+// thin parts keep a body). Returns false for degenerate (flat or too small) point sets.
+bool shrunkConvexHull(const std::vector<btVector3>& points, double margin, std::vector<btVector3>& hull,
+                      double& applied_margin);
+
+}  // namespace grasplab::detail

@@ -1,0 +1,41 @@
+#include "grasplab/scene.hpp"
+
+#include <stdexcept>
+
+#include "grasplab/world.hpp"
+
+namespace grasplab {
+
+btTransform restingPose(const RobotModel& object, int pose_index, const btTransform& surface_world) {
+  if (pose_index < 0 || pose_index >= static_cast<int>(object.natural_poses.size()))
+    throw std::out_of_range("object '" + object.name + "' has no natural pose " + std::to_string(pose_index));
+  btTransform on_surface = object.natural_poses[static_cast<std::size_t>(pose_index)].on_surface;
+  // Centre of mass of the whole object in the surface frame; shift it over the origin.
+  btVector3 com(0, 0, 0);
+  double mass = 0.0;
+  for (const Link& l : object.links) {
+    com += l.inertial.mass_kg * l.inertial.principal_frame.getOrigin();
+    mass += l.inertial.mass_kg;
+  }
+  if (mass > 0.0 && object.links.size() == 1) {
+    const btVector3 c = on_surface * (com / mass);
+    on_surface.getOrigin() -= btVector3(c.x(), c.y(), 0.0);
+  }
+  return surface_world * on_surface;
+}
+
+btTransform supportSurfaceFrame(const Body& body, int index) {
+  const RobotModel& m = body.model();
+  if (index < 0 || index >= static_cast<int>(m.support_surfaces.size()))
+    throw std::out_of_range("body '" + body.name() + "' has no support surface " + std::to_string(index));
+  const SupportSurface& s = m.support_surfaces[static_cast<std::size_t>(index)];
+  const btVector3 z = s.normal.normalized();
+  btVector3 x = btVector3(1, 0, 0) - z * z.x();
+  if (x.length2() < 1e-12) x = btVector3(0, 1, 0) - z * z.y();
+  x.normalize();
+  const btVector3 y = z.cross(x);
+  const btMatrix3x3 basis(x.x(), y.x(), z.x(), x.y(), y.y(), z.y(), x.z(), y.z(), z.z());
+  return body.linkPose(s.link) * btTransform(basis, s.point);
+}
+
+}  // namespace grasplab

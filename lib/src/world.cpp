@@ -1,0 +1,466 @@
+#include "grasplab/world.hpp"
+
+#include <BulletCollision/BroadphaseCollision/btDbvtBroadphase.h>
+#include <BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
+#include <BulletCollision/CollisionDispatch/btDefaultCollisionConfiguration.h>
+#include <BulletCollision/CollisionShapes/btBoxShape.h>
+#include <BulletCollision/CollisionShapes/btCompoundShape.h>
+#include <BulletCollision/CollisionShapes/btConvexHullShape.h>
+#include <BulletCollision/CollisionShapes/btCylinderShape.h>
+#include <BulletCollision/CollisionShapes/btSphereShape.h>
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyGearConstraint.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+
+#include <algorithm>
+#include <cstring>
+
+#include "grasplab/error.hpp"
+
+namespace grasplab {
+
+namespace {
+
+// A link collider that also honours a body's list of link pairs that must not collide.
+class LinkCollider : public btMultiBodyLinkCollider {
+ public:
+  LinkCollider(btMultiBody* mb, int link, const std::vector<std::pair<int, int>>* disabled)
+      : btMultiBodyLinkCollider(mb, link), disabled_(disabled) {}
+  bool checkCollideWithOverride(const btCollisionObject* co) const override {
+    if (!btMultiBodyLinkCollider::checkCollideWithOverride(co)) return false;
+    const btMultiBodyLinkCollider* other = btMultiBodyLinkCollider::upcast(co);
+    if (!other || other->m_multiBody != m_multiBody || disabled_->empty()) return true;
+    const std::pair<int, int> key(std::min(m_link, other->m_link), std::max(m_link, other->m_link));
+    return !std::binary_search(disabled_->begin(), disabled_->end(), key);
+  }
+
+ private:
+  const std::vector<std::pair<int, int>>* disabled_;
+};
+
+// Collider user data: which body and model link it belongs to and its contact coefficients.
+struct ColliderInfo {
+  int body = -1;
+  int model_link = -1;
+  std::string material;
+  ContactOverrides overrides;
+  ContactCoefficients coefficients;
+};
+
+// The multibody world with per-pair contact coefficients applied before each solve, instead of
+// Bullet's product rule, without touching Bullet's process-wide callbacks.
+class ContactMaterialWorld : public btMultiBodyDynamicsWorld {
+ public:
+  using btMultiBodyDynamicsWorld::btMultiBodyDynamicsWorld;
+  const MaterialTable* materials = nullptr;
+  std::vector<ColliderInfo>* infos = nullptr;
+
+  void solveConstraints(btContactSolverInfo& solver_info) override {
+    btDispatcher* dispatcher = getDispatcher();
+    const int n = dispatcher->getNumManifolds();
+    for (int i = 0; i < n; ++i) {
+      btPersistentManifold* m = dispatcher->getManifoldByIndexInternal(i);
+      if (m->getNumContacts() == 0) continue;
+      const int ia = m->getBody0()->getUserIndex();
+      const int ib = m->getBody1()->getUserIndex();
+      if (ia < 0 || ib < 0) continue;
+      const ContactCoefficients c = coefficients(static_cast<std::size_t>(ia), static_cast<std::size_t>(ib));
+      for (int k = 0; k < m->getNumContacts(); ++k) {
+        btManifoldPoint& p = m->getContactPoint(k);
+        p.m_combinedFriction = c.lateral_friction;
+        p.m_combinedSpinningFriction = c.spinning_friction;
+        p.m_combinedRollingFriction = c.rolling_friction;
+        p.m_combinedRestitution = c.restitution;
+      }
+    }
+    btMultiBodyDynamicsWorld::solveConstraints(solver_info);
+  }
+
+ private:
+  ContactCoefficients coefficients(std::size_t a, std::size_t b) {
+    const ColliderInfo& x = (*infos)[a];
+    const ColliderInfo& y = (*infos)[b];
+    ContactCoefficients c = MaterialTable::combine(x.coefficients, y.coefficients);
+    if (materials->hasPair(x.material, y.material)) {
+      const ContactCoefficients pair = materials->combine(x.material, y.material);
+      // A pair entry applies to each coefficient neither link overrides explicitly.
+      if (!x.overrides.lateral_friction && !y.overrides.lateral_friction) c.lateral_friction = pair.lateral_friction;
+      if (!x.overrides.spinning_friction && !y.overrides.spinning_friction) c.spinning_friction = pair.spinning_friction;
+      if (!x.overrides.rolling_friction && !y.overrides.rolling_friction) c.rolling_friction = pair.rolling_friction;
+      if (!x.overrides.restitution && !y.overrides.restitution) c.restitution = pair.restitution;
+    }
+    return c;
+  }
+};
+
+btVector3 toVector(const std::array<double, 3>& a) { return btVector3(a[0], a[1], a[2]); }
+
+}  // namespace
+
+struct World::Impl {
+  std::unique_ptr<btDefaultCollisionConfiguration> configuration;
+  std::unique_ptr<btCollisionDispatcher> dispatcher;
+  std::unique_ptr<btDbvtBroadphase> broadphase;
+  std::unique_ptr<btMultiBodyConstraintSolver> solver;
+  std::unique_ptr<ContactMaterialWorld> world;
+  std::vector<std::unique_ptr<btCollisionShape>> shapes;
+  std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
+  std::vector<std::unique_ptr<btMultiBody>> multibodies;
+  std::vector<std::unique_ptr<btMultiBodyConstraint>> constraints;
+  std::vector<ColliderInfo> collider_infos;
+  MaterialTable materials;  // pair entries for contacts between the models' materials
+
+  btCollisionShape* own(std::unique_ptr<btCollisionShape> s) {
+    shapes.push_back(std::move(s));
+    return shapes.back().get();
+  }
+  btCollisionShape* primitive(const CollisionShape& c);
+  btCollisionShape* linkShape(const Link& link);
+};
+
+btCollisionShape* World::Impl::primitive(const CollisionShape& c) {
+  std::unique_ptr<btConvexInternalShape> s;
+  switch (c.kind) {
+    case ShapeKind::Box:
+      s = std::make_unique<btBoxShape>(c.box_size * 0.5);
+      break;
+    case ShapeKind::Cylinder:
+      s = std::make_unique<btCylinderShapeZ>(btVector3(c.radius_m, c.radius_m, 0.5 * c.length_m));
+      break;
+    case ShapeKind::Sphere:
+      return own(std::make_unique<btSphereShape>(c.radius_m));
+    case ShapeKind::ConvexHull: {
+      auto hull = std::make_unique<btConvexHullShape>();
+      for (const btVector3& p : c.hull_points) hull->addPoint(p, false);
+      hull->recalcLocalAabb();
+      hull->optimizeConvexHull();
+      s = std::move(hull);
+      break;
+    }
+  }
+  // Boxes and cylinders keep their outer size when the margin changes; hulls were shrunk by it.
+  s->setMargin(c.margin_m);
+  return own(std::move(s));
+}
+
+btCollisionShape* World::Impl::linkShape(const Link& link) {
+  if (link.collisions.empty()) return nullptr;
+  const btTransform to_principal = link.inertial.principal_frame.inverse();
+  if (link.collisions.size() == 1) {
+    const btTransform local = to_principal * link.collisions[0].origin_in_link;
+    const bool identity = local.getOrigin().length2() < 1e-24 &&
+                          std::fabs(std::fabs(local.getRotation().getW()) - 1.0) < 1e-15;
+    if (identity) return primitive(link.collisions[0]);
+  }
+  auto compound = std::make_unique<btCompoundShape>(true, static_cast<int>(link.collisions.size()));
+  for (const CollisionShape& c : link.collisions) compound->addChildShape(to_principal * c.origin_in_link, primitive(c));
+  return own(std::move(compound));
+}
+
+World::World(const PhysicsSettings& settings, const MaterialTable& materials)
+    : settings_(settings), impl_(std::make_unique<Impl>()) {
+  Impl& w = *impl_;
+  w.materials = materials;
+  w.configuration = std::make_unique<btDefaultCollisionConfiguration>();
+  // Multi-point contact for convex pairs (a cylinder on a face gets several points, not one);
+  // must be set before the dispatcher is created.
+  w.configuration->setConvexConvexMultipointIterations(settings.convex_multipoint_iterations,
+                                                       settings.convex_multipoint_min_points);
+  w.configuration->setPlaneConvexMultipointIterations(settings.convex_multipoint_iterations,
+                                                      settings.convex_multipoint_min_points);
+  w.dispatcher = std::make_unique<btCollisionDispatcher>(w.configuration.get());
+  w.broadphase = std::make_unique<btDbvtBroadphase>();
+  w.solver = std::make_unique<btMultiBodyConstraintSolver>();
+  w.world = std::make_unique<ContactMaterialWorld>(w.dispatcher.get(), w.broadphase.get(), w.solver.get(),
+                                                   w.configuration.get());
+  w.world->materials = &w.materials;
+  w.world->infos = &w.collider_infos;
+  w.world->setGravity(toVector(settings.gravity_mps2));
+  btContactSolverInfo& info = w.world->getSolverInfo();
+  info.m_numIterations = settings.solver_iterations;
+  info.m_leastSquaresResidualThreshold = settings.solver_residual_threshold;
+  info.m_erp = settings.joint_erp;
+  info.m_erp2 = settings.contact_erp;
+  info.m_frictionERP = settings.friction_erp;
+  info.m_linearSlop = settings.linear_slop_m;
+  info.m_warmstartingFactor = settings.warmstarting_factor;
+  info.m_timeStep = settings.time_step_s;
+  info.m_solverMode = SOLVER_USE_WARMSTARTING | SOLVER_SIMD;  // no friction anchors (they spin round objects up)
+}
+
+World::~World() {
+  Impl& w = *impl_;
+  for (auto& c : w.constraints) w.world->removeMultiBodyConstraint(c.get());
+  for (auto& c : w.colliders) w.world->removeCollisionObject(c.get());
+  for (auto& mb : w.multibodies) w.world->removeMultiBody(mb.get());
+  w.constraints.clear();
+  w.colliders.clear();
+  w.multibodies.clear();
+  w.world.reset();
+}
+
+btMultiBodyDynamicsWorld& World::bullet() { return *impl_->world; }
+
+Body* World::findBody(const std::string& name) {
+  for (auto& b : bodies_)
+    if (b->name() == name) return b.get();
+  return nullptr;
+}
+
+Body& World::addBody(std::shared_ptr<const RobotModel> model_ptr, const btTransform& root_pose, const BodyOptions& options) {
+  GRASPLAB_CHECK(model_ptr != nullptr, "addBody needs a model");
+  Impl& w = *impl_;
+  const RobotModel& model = *model_ptr;
+  const Link& root = model.links.at(0);
+  if (!options.fixed_base && root.inertial.mass_kg <= 0.0)
+    throw InputError(SourceLocation{model.source_file, root.source_line, 0, "link '" + root.name + "'"},
+                     "a free body needs a positive mass on its root link");
+  auto body = std::unique_ptr<Body>(new Body());
+  body->model_ = model_ptr;
+  body->name_ = options.name.empty() ? model.name : options.name;
+  body->index_ = static_cast<int>(bodies_.size());
+  body->fixed_base_ = options.fixed_base;
+  for (auto [a, b] : model.disabled_collisions) body->disabled_pairs_.emplace_back(Body::bulletLink(a), Body::bulletLink(b));
+  std::sort(body->disabled_pairs_.begin(), body->disabled_pairs_.end());
+
+  const int num_links = static_cast<int>(model.links.size()) - 1;
+  auto mb = std::make_unique<btMultiBody>(num_links, root.inertial.mass_kg, root.inertial.principal_moments,
+                                          options.fixed_base, settings_.allow_sleeping);
+  mb->setBaseWorldTransform(root_pose * root.inertial.principal_frame);
+  for (int i = 1; i <= num_links; ++i) {
+    const Link& link = model.links[static_cast<std::size_t>(i)];
+    const Joint& joint = model.joints[static_cast<std::size_t>(link.parent_joint)];
+    const Link& parent = model.links[static_cast<std::size_t>(joint.parent_link)];
+    // parent principal frame -> joint frame, and child principal frame -> child link (joint) frame
+    const btTransform parent_to_joint = parent.inertial.principal_frame.inverse() * joint.origin;
+    const btTransform child_offset = link.inertial.principal_frame.inverse();
+    const btQuaternion rot_parent_to_this = child_offset.getRotation() * parent_to_joint.getRotation().inverse();
+    const btVector3 axis = quatRotate(child_offset.getRotation(), joint.axis);
+    const int bl = Body::bulletLink(i);
+    const int bp = Body::bulletLink(joint.parent_link);
+    const double mass = link.inertial.mass_kg;
+    const btVector3& inertia = link.inertial.principal_moments;
+    switch (joint.type) {
+      case JointType::Revolute:
+      case JointType::Continuous:
+        mb->setupRevolute(bl, mass, inertia, bp, rot_parent_to_this, axis, parent_to_joint.getOrigin(),
+                          -child_offset.getOrigin(), true);
+        break;
+      case JointType::Prismatic:
+        mb->setupPrismatic(bl, mass, inertia, bp, rot_parent_to_this, axis, parent_to_joint.getOrigin(),
+                           -child_offset.getOrigin(), true);
+        break;
+      case JointType::Fixed:
+        mb->setupFixed(bl, mass, inertia, bp, rot_parent_to_this, parent_to_joint.getOrigin(), -child_offset.getOrigin());
+        break;
+    }
+  }
+  mb->finalizeMultiDof();
+  mb->setLinearDamping(settings_.linear_damping);
+  mb->setAngularDamping(settings_.angular_damping);
+  mb->setMaxCoordinateVelocity(settings_.max_joint_velocity_radps);
+  mb->setHasSelfCollision(options.self_collision);
+  mb->setUseGyroTerm(true);
+  btMultiBody* raw = mb.get();
+  w.world->addMultiBody(raw);
+  w.multibodies.push_back(std::move(mb));
+  body->multibody_ = raw;
+
+  // Colliders.
+  for (int i = 0; i <= num_links; ++i) {
+    const Link& link = model.links[static_cast<std::size_t>(i)];
+    btCollisionShape* shape = w.linkShape(link);
+    if (!shape) continue;
+    const int bl = Body::bulletLink(i);
+    auto col = std::make_unique<LinkCollider>(raw, bl, &body->disabled_pairs_);
+    col->setCollisionShape(shape);
+    col->setFriction(link.contact.lateral_friction);
+    col->setRollingFriction(link.contact.rolling_friction);
+    col->setSpinningFriction(link.contact.spinning_friction);
+    col->setRestitution(link.contact.restitution);
+    col->setUserIndex(static_cast<int>(w.collider_infos.size()));
+    w.collider_infos.push_back(ColliderInfo{body->index_, i, link.contact_material, link.contact_overrides, link.contact});
+    const bool is_static = options.fixed_base && i == 0;
+    if (is_static) col->setCollisionFlags(col->getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
+    const int group = is_static ? int(btBroadphaseProxy::StaticFilter) : int(btBroadphaseProxy::DefaultFilter);
+    const int mask = is_static ? int(btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter)
+                               : int(btBroadphaseProxy::AllFilter);
+    btTransform tr = i == 0 ? raw->getBaseWorldTransform() : btTransform::getIdentity();
+    col->setWorldTransform(tr);
+    w.world->addCollisionObject(col.get(), group, mask);
+    if (i == 0) raw->setBaseCollider(col.get());
+    else raw->getLink(bl).m_collider = col.get();
+    w.colliders.push_back(std::move(col));
+  }
+
+  // Joint limits and mimic couplings.
+  for (std::size_t j = 0; j < model.joints.size(); ++j) {
+    const Joint& joint = model.joints[j];
+    const int bl = Body::bulletLink(joint.child_link);
+    if (joint.has_limits) {
+      auto limit = std::make_unique<btMultiBodyJointLimitConstraint>(raw, bl, joint.lower, joint.upper);
+      limit->setMaxAppliedImpulse(settings_.joint_limit_max_torque_nm * settings_.time_step_s);
+      w.world->addMultiBodyConstraint(limit.get());
+      w.constraints.push_back(std::move(limit));
+    }
+    if (joint.mimic) {
+      const int leader = Body::bulletLink(model.joints[static_cast<std::size_t>(joint.mimic->leader_joint)].child_link);
+      // Row: qdot_follower + ratio * qdot_leader = 0 with position feedback on
+      // q_follower + ratio * q_leader - target; ratio = -multiplier, target = offset.
+      auto gear = std::make_unique<btMultiBodyGearConstraint>(raw, bl, raw, leader, btVector3(0, 0, 0),
+                                                              btVector3(0, 0, 0), btMatrix3x3::getIdentity(),
+                                                              btMatrix3x3::getIdentity());
+      gear->setGearRatio(-joint.mimic->multiplier);
+      gear->setRelativePositionTarget(joint.mimic->offset);
+      gear->setErp(settings_.joint_erp);
+      gear->setMaxAppliedImpulse(settings_.mimic_max_torque_nm * settings_.time_step_s);
+      w.world->addMultiBodyConstraint(gear.get());
+      w.constraints.push_back(std::move(gear));
+    }
+  }
+
+  Body& ref = *body;
+  bodies_.push_back(std::move(body));
+  // All joints at zero, mimic followers at their offsets.
+  for (std::size_t j = 0; j < model.joints.size(); ++j)
+    if (model.joints[j].movable() && !model.joints[j].mimic) ref.resetJointPosition(static_cast<int>(j), 0.0);
+  ref.refreshKinematics();
+  return ref;
+}
+
+void World::step() {
+  impl_->world->stepSimulation(settings_.time_step_s, 0, settings_.time_step_s);
+  ++steps_;
+  for (auto& b : bodies_) b->refreshKinematics();
+}
+
+void World::step(int steps) {
+  for (int i = 0; i < steps; ++i) step();
+}
+
+namespace {
+void hashBytes(std::uint64_t& h, const void* data, std::size_t n) {
+  const auto* p = static_cast<const unsigned char*>(data);
+  for (std::size_t i = 0; i < n; ++i) {
+    h ^= p[i];
+    h *= 1099511628211ull;
+  }
+}
+void hashScalar(std::uint64_t& h, double v) { hashBytes(h, &v, sizeof v); }
+void hashVector(std::uint64_t& h, const btVector3& v) {
+  hashScalar(h, v.x());
+  hashScalar(h, v.y());
+  hashScalar(h, v.z());
+}
+}  // namespace
+
+std::uint64_t World::stateHash() const {
+  std::uint64_t h = 14695981039346656037ull;
+  for (const auto& b : bodies_) {
+    const btMultiBody& mb = b->multibody();
+    hashVector(h, mb.getBasePos());
+    const btQuaternion q = mb.getWorldToBaseRot();
+    hashScalar(h, q.x());
+    hashScalar(h, q.y());
+    hashScalar(h, q.z());
+    hashScalar(h, q.w());
+    hashVector(h, mb.getBaseVel());
+    hashVector(h, mb.getBaseOmega());
+    for (int i = 0; i < mb.getNumLinks(); ++i) {
+      if (mb.getLink(i).m_dofCount == 0) continue;
+      hashScalar(h, mb.getJointPos(i));
+      hashScalar(h, mb.getJointVel(i));
+    }
+  }
+  return h;
+}
+
+std::vector<ContactPoint> World::contacts() const {
+  std::vector<ContactPoint> out;
+  btDispatcher* dispatcher = impl_->world->getDispatcher();
+  for (int i = 0; i < dispatcher->getNumManifolds(); ++i) {
+    const btPersistentManifold* m = dispatcher->getManifoldByIndexInternal(i);
+    const int ia = m->getBody0()->getUserIndex();
+    const int ib = m->getBody1()->getUserIndex();
+    if (ia < 0 || ib < 0) continue;
+    const ColliderInfo& a = impl_->collider_infos[static_cast<std::size_t>(ia)];
+    const ColliderInfo& b = impl_->collider_infos[static_cast<std::size_t>(ib)];
+    for (int k = 0; k < m->getNumContacts(); ++k) {
+      const btManifoldPoint& p = m->getContactPoint(k);
+      ContactPoint c;
+      c.body_a = a.body;
+      c.link_a = a.model_link;
+      c.body_b = b.body;
+      c.link_b = b.model_link;
+      c.position_on_b = p.getPositionWorldOnB();
+      c.normal_on_b = p.m_normalWorldOnB;
+      c.distance_m = p.getDistance();
+      c.normal_force_n = p.getAppliedImpulse() / settings_.time_step_s;
+      out.push_back(c);
+    }
+  }
+  return out;
+}
+
+// ------------------------------------------------------------------------------------------ Body
+
+void Body::refreshKinematics() {
+  // Bullet updates the cached link transforms lazily; make them current for pose queries.
+  multibody_->forwardKinematics(scratch_q_, scratch_m_);
+  multibody_->updateCollisionObjectWorldTransforms(scratch_q_, scratch_m_);
+}
+
+btTransform Body::linkPose(int model_link) const {
+  const Link& link = model_->links.at(static_cast<std::size_t>(model_link));
+  const btTransform principal = model_link == 0 ? multibody_->getBaseWorldTransform()
+                                                : multibody_->getLink(bulletLink(model_link)).m_cachedWorldTransform;
+  return principal * link.inertial.principal_frame.inverse();
+}
+
+btTransform Body::framePose(const std::string& name) const {
+  const int l = model_->findLink(name);
+  if (l >= 0) return linkPose(l);
+  const int f = model_->findFrame(name);
+  if (f < 0) throw std::out_of_range("body '" + name_ + "' has no link or frame '" + name + "'");
+  const Frame& frame = model_->frames[static_cast<std::size_t>(f)];
+  return linkPose(frame.link) * frame.in_link;
+}
+
+btVector3 Body::rootLinearVelocity() const { return multibody_->getBaseVel(); }
+btVector3 Body::rootAngularVelocity() const { return multibody_->getBaseOmega(); }
+
+double Body::jointPosition(int model_joint) const {
+  const Joint& j = model_->joints.at(static_cast<std::size_t>(model_joint));
+  return j.movable() ? multibody_->getJointPos(bulletLink(j.child_link)) : 0.0;
+}
+
+double Body::jointVelocity(int model_joint) const {
+  const Joint& j = model_->joints.at(static_cast<std::size_t>(model_joint));
+  return j.movable() ? multibody_->getJointVel(bulletLink(j.child_link)) : 0.0;
+}
+
+void Body::resetJointPosition(int model_joint, double q) {
+  const Joint& j = model_->joints.at(static_cast<std::size_t>(model_joint));
+  if (!j.movable()) return;
+  multibody_->setJointPos(bulletLink(j.child_link), q);
+  multibody_->setJointVel(bulletLink(j.child_link), 0.0);
+  for (std::size_t k = 0; k < model_->joints.size(); ++k) {
+    const Joint& f = model_->joints[k];
+    if (f.mimic && f.mimic->leader_joint == model_joint) {
+      multibody_->setJointPos(bulletLink(f.child_link), f.mimic->multiplier * q + f.mimic->offset);
+      multibody_->setJointVel(bulletLink(f.child_link), 0.0);
+    }
+  }
+  refreshKinematics();
+}
+
+void Body::resetJointPosition(const std::string& joint, double q) {
+  const int j = model_->findJoint(joint);
+  if (j < 0) throw std::out_of_range("body '" + name_ + "' has no joint '" + joint + "'");
+  resetJointPosition(j, q);
+}
+
+}  // namespace grasplab

@@ -1,0 +1,35 @@
+find_package(GTest REQUIRED)
+include(GoogleTest)
+
+# Tests read the source tree's assets and test data.
+set(GRASPLAB_TEST_DEFINES
+  GRASPLAB_TEST_ASSETS="${PROJECT_SOURCE_DIR}/assets"
+  GRASPLAB_TEST_DATA="${CMAKE_CURRENT_SOURCE_DIR}")
+
+function(grasplab_test name label)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE grasplab GTest::gtest GTest::gtest_main)
+  target_compile_definitions(${name} PRIVATE ${GRASPLAB_TEST_DEFINES})
+  target_compile_options(${name} PRIVATE ${GRASPLAB_WARNINGS})
+  target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  gtest_discover_tests(${name} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+grasplab_test(test_loader unit test_loader.cpp)
+grasplab_test(test_kinematics unit test_kinematics.cpp)
+grasplab_test(test_physics physics test_physics.cpp)
+
+# Every malformed file under bad_inputs/ must end the program with exit code 2 and a message
+# naming the file and the element.
+add_test(NAME cli.bad_inputs COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_bad_inputs.sh $<TARGET_FILE:grasplab_cli>
+         ${CMAKE_CURRENT_SOURCE_DIR}/bad_inputs)
+set_tests_properties(cli.bad_inputs PROPERTIES LABELS unit TIMEOUT 120)
+
+add_test(NAME cli.inspect_and_smoke COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_cli_smoke.sh $<TARGET_FILE:grasplab_cli>
+         ${PROJECT_SOURCE_DIR}/assets)
+set_tests_properties(cli.inspect_and_smoke PROPERTIES LABELS physics TIMEOUT 300)
+
+# Install the project into a scratch prefix and build an outside project against it.
+add_test(NAME install.find_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_install_consumer.sh
+         ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer ${CMAKE_CURRENT_BINARY_DIR}/install_check)
+set_tests_properties(install.find_package PROPERTIES LABELS unit TIMEOUT 600 RUN_SERIAL TRUE)

@@ -1,0 +1,2 @@
+<!-- expect: the root element must be <robot> -->
+<world name="w"/>

@@ -1,0 +1,5 @@
+<!-- expect: unknown element <teleport> -->
+<robot name="r">
+  <link name="a"><inertial><mass value="0.2"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial></link>
+  <grasplab><teleport/></grasplab>
+</robot>

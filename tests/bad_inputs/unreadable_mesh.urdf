@@ -1,0 +1,4 @@
+<!-- expect: link 'a' <collision> <mesh> -->
+<robot name="r">
+  <link name="a"><inertial><mass value="0.2"/><inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.001"/></inertial><collision><geometry><mesh filename="unreadable_mesh.stl"/></geometry></collision></link>
+</robot>

@@ -1,0 +1,95 @@
+// WAM forward kinematics of the loaded multibody against an independent Spong-DH computation.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdint>
+
+#include "grasplab/world.hpp"
+#include "test_support.hpp"
+
+namespace grasplab {
+namespace {
+
+struct Dh {
+  double a, alpha, d, lower, upper;
+};
+// Barrett WAM User Manual, Table 5 (Spong DH) and Table 6 (limits).
+const Dh kWam[7] = {{0, -M_PI / 2, 0, -2.6, 2.6},   {0, M_PI / 2, 0, -2.0, 2.0},     {0.045, -M_PI / 2, 0.55, -2.8, 2.8},
+                    {-0.045, M_PI / 2, 0, -0.9, 3.1}, {0, -M_PI / 2, 0.3, -4.76, 1.24}, {0, M_PI / 2, 0, -1.6, 1.6},
+                    {0, 0, 0.06, -3.0, 3.0}};
+const double kShoulderHeight = 0.346;
+
+btTransform dhOffset(const Dh& p) {
+  // Tz(d) Tx(a) Rx(alpha)
+  return btTransform(btQuaternion(btVector3(1, 0, 0), p.alpha), btVector3(p.a, 0, p.d));
+}
+
+// DH frame i (1..7) in the base frame for joint angles q.
+btTransform dhFrame(const double* q, int i) {
+  btTransform t(btQuaternion::getIdentity(), btVector3(0, 0, kShoulderHeight));
+  for (int k = 0; k < i; ++k)
+    t = t * btTransform(btQuaternion(btVector3(0, 0, 1), q[k]), btVector3(0, 0, 0)) * dhOffset(kWam[k]);
+  return t;
+}
+
+// Deterministic uniform samples in [0, 1) (SplitMix64).
+double uniform(std::uint64_t& state) {
+  std::uint64_t z = (state += 0x9E3779B97F4A7C15ull);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return static_cast<double>((z ^ (z >> 31)) >> 11) * 0x1.0p-53;
+}
+
+TEST(WamKinematics, MultibodyFramesMatchDhAtRandomConfigurations) {
+  for (const char* file : {"robots/wam7.urdf", "robots/wam7_bh280.urdf"}) {
+    const auto model = test::load(file);
+    World world(PhysicsSettings{}, test::options().materials);
+    const btTransform base(btQuaternion(btVector3(0, 0, 1), 0.7), btVector3(0.3, -0.2, 0.1));
+    Body& arm = world.addBody(model, base, BodyOptions{"arm", true, false});
+    std::uint64_t rng = 12345;
+    double worst_pos = 0.0, worst_rot = 0.0;
+    for (int sample = 0; sample < 100; ++sample) {
+      double q[7];
+      for (int k = 0; k < 7; ++k) {
+        q[k] = kWam[k].lower + uniform(rng) * (kWam[k].upper - kWam[k].lower);
+        arm.resetJointPosition("wam_j" + std::to_string(k + 1), q[k]);
+      }
+      for (int i = 1; i <= 7; ++i) {
+        const btTransform expected = base * dhFrame(q, i);
+        const btTransform got = arm.framePose("wam_link" + std::to_string(i)) * dhOffset(kWam[i - 1]);
+        worst_pos = std::max(worst_pos, (expected.getOrigin() - got.getOrigin()).length());
+        worst_rot = std::max(worst_rot, (expected.getRotation().inverse() * got.getRotation()).getAngle());
+      }
+      const btTransform flange = arm.framePose("wam_flange");
+      const btTransform expected7 = base * dhFrame(q, 7);
+      worst_pos = std::max(worst_pos, (expected7.getOrigin() - flange.getOrigin()).length());
+    }
+    EXPECT_LT(worst_pos, 1e-9) << file << ": worst position error " << worst_pos << " m";
+    EXPECT_LT(std::min(worst_rot, 2 * M_PI - worst_rot), 1e-9) << file << ": worst rotation error " << worst_rot << " rad";
+  }
+}
+
+TEST(HandKinematics, FingertipsOfTheOpenHandPointAlongThePalmNormal) {
+  const auto model = test::load("robots/bh280.urdf");
+  World world(PhysicsSettings{}, test::options().materials);
+  Body& hand = world.addBody(model, btTransform::getIdentity(), BodyOptions{"hand", true, true});
+  for (int f = 1; f <= 3; ++f) {
+    const btVector3 tip = hand.framePose("bh_finger" + std::to_string(f) + "_tip").getOrigin();
+    // Open hand: tips beyond the palm surface (z = 0.08 m), leaning inward by the outer offset.
+    EXPECT_GT(tip.z(), 0.08 + 0.07) << "finger " << f;
+  }
+  // F3 sits on +y, F1 and F2 on -y, mirror images in x.
+  const btVector3 t1 = hand.framePose("bh_finger1_tip").getOrigin();
+  const btVector3 t2 = hand.framePose("bh_finger2_tip").getOrigin();
+  const btVector3 t3 = hand.framePose("bh_finger3_tip").getOrigin();
+  EXPECT_GT(t3.y(), 0.0);
+  EXPECT_LT(t1.y(), 0.0);
+  EXPECT_NEAR(t1.x(), -t2.x(), 1e-12);
+  EXPECT_NEAR(t1.y(), t2.y(), 1e-12);
+  // Closing the inner joint moves F1's tip toward the palm centre (+y).
+  hand.resetJointPosition("bh_finger1_inner_joint", 1.0);
+  EXPECT_GT(hand.framePose("bh_finger1_tip").getOrigin().y(), t1.y() + 0.03);
+}
+
+}  // namespace
+}  // namespace grasplab

@@ -1,0 +1,160 @@
+// URDF loading: our assets, a third-party-style description, and malformed input.
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <regex>
+
+#include "grasplab/error.hpp"
+#include "grasplab/world.hpp"
+#include "test_support.hpp"
+
+namespace grasplab {
+namespace {
+
+TEST(Assets, EveryAssetLoadsWithTheSpecifiedMassAndDof) {
+  struct Expect {
+    const char* file;
+    double mass_kg;
+    double tolerance_kg;
+    int dof;
+  };
+  const double arm = 19.4595 + 9.97;  // moving links (reference) + base (EST)
+  const double hand = 0.714 + 2 * 0.179 + 0.129;
+  const Expect cases[] = {
+      {"robots/wam7.urdf", arm, 1e-6, 7},
+      {"robots/bh280.urdf", hand, 1e-6, 8},
+      {"robots/wam7_bh280.urdf", arm + 0.136 + hand, 1e-6, 15},
+      {"scenes/table.urdf", 20.0, 1e-9, 0},
+      {"objects/pen.urdf", 0.012, 1e-12, 0},
+      {"objects/marker.urdf", 0.016, 1e-12, 0},
+      {"objects/screwdriver.urdf", 0.10, 1e-12, 0},
+      {"objects/hammer.urdf", 0.665, 1e-12, 0},
+      {"objects/maglite.urdf", 0.57, 1e-12, 0},
+      {"objects/cellphone.urdf", 0.140, 1e-12, 0},
+      {"objects/pipe.urdf", 0.50, 1e-12, 0},
+      {"objects/shovel.urdf", 1.65, 1e-12, 0},
+  };
+  for (const Expect& e : cases) {
+    const auto m = test::load(e.file);
+    EXPECT_NEAR(m->totalMass(), e.mass_kg, e.tolerance_kg) << e.file;
+    EXPECT_EQ(m->dof(), e.dof) << e.file;
+    if (std::string(e.file).rfind("objects/", 0) == 0) {
+      EXPECT_FALSE(m->natural_poses.empty()) << e.file;
+    }
+  }
+  // The hand weighs about 1.2 kg (reference).
+  EXPECT_NEAR(hand, 1.2, 0.01);
+}
+
+TEST(Assets, WamHandHasTheWristSensorAndCoupledFingers) {
+  const auto m = test::load("robots/wam7_bh280.urdf");
+  const int ft = m->findJoint("wrist_ft");
+  ASSERT_GE(ft, 0);
+  EXPECT_EQ(m->joints[static_cast<std::size_t>(ft)].type, JointType::Fixed);
+  EXPECT_NEAR(m->links[static_cast<std::size_t>(m->joints[static_cast<std::size_t>(ft)].child_link)].inertial.mass_kg, 0.136, 1e-12);
+  EXPECT_EQ(m->independentDof(), 7 + 4);  // arm + spread + three inner joints
+  for (int f = 1; f <= 3; ++f) {
+    const Joint& outer = m->joints[static_cast<std::size_t>(m->findJoint("bh_finger" + std::to_string(f) + "_outer_joint"))];
+    ASSERT_TRUE(outer.mimic.has_value());
+    EXPECT_NEAR(outer.mimic->multiplier, 1.0 / 3.0, 1e-9);
+  }
+  EXPECT_GE(m->findFrame("wam_flange"), 0);
+  EXPECT_GE(m->findFrame("bh_palm_surface"), 0);
+}
+
+TEST(Loader, InertiaIsDiagonalizedIntoAPrincipalFrame) {
+  const std::string xml = R"(<robot name="r"><link name="a"><inertial><origin xyz="0.1 0 0" rpy="0 0 0.3"/>
+    <mass value="2"/><inertia ixx="0.02" ixy="0.005" ixz="0" iyy="0.03" iyz="0" izz="0.04"/></inertial></link></robot>)";
+  const auto m = loadUrdfString(xml, "inline", ".", test::options());
+  const Inertial& in = m->links[0].inertial;
+  EXPECT_NEAR(in.mass_kg, 2.0, 1e-15);
+  EXPECT_NEAR(in.principal_frame.getOrigin().x(), 0.1, 1e-15);
+  // The trace and determinant are invariant.
+  const btVector3& p = in.principal_moments;
+  EXPECT_NEAR(p.x() + p.y() + p.z(), 0.09, 1e-12);
+  EXPECT_NEAR(p.x() * p.y() * p.z(), 0.04 * (0.02 * 0.03 - 0.005 * 0.005), 1e-12);
+  EXPECT_GT(in.principal_frame.getBasis().determinant(), 0.0);
+}
+
+TEST(Loader, ThirdPartyStyleDescriptionWithPackageUrisAndMillimetreMeshes) {
+  UrdfLoadOptions opt = test::options();
+  opt.packages.addDirectories({test::dataPath("data/packages")});
+  const auto m = loadUrdfFile(test::dataPath("data/packages/acme_gripper_pkg/urdf/acme_gripper.urdf"), opt);
+  EXPECT_EQ(m->name, "acme_gripper");
+  EXPECT_NEAR(m->totalMass(), 0.5 + 0.1 + 0.1 + 0.05, 1e-12);
+  EXPECT_EQ(m->dof(), 3);
+  EXPECT_EQ(m->independentDof(), 2);
+  const Joint& right = m->joints[static_cast<std::size_t>(m->findJoint("right_finger_joint"))];
+  ASSERT_TRUE(right.mimic.has_value());
+  EXPECT_DOUBLE_EQ(right.mimic->multiplier, -1.0);
+  EXPECT_DOUBLE_EQ(right.mimic->offset, 0.001);
+  // Meshes in mm with scale 0.001: the STL palm block is 80 x 40 x 20 mm, the OBJ fingers 10 x 10
+  // x 60 mm, and the DAE (Z_UP, <unit> millimetre, no scale) sensor a 30 mm cube raised 5 mm.
+  auto extent = [](const CollisionShape& s) {
+    btVector3 lo(1e9, 1e9, 1e9), hi(-1e9, -1e9, -1e9);
+    for (const btVector3& p : s.hull_points) lo.setMin(p), hi.setMax(p);
+    return std::make_pair(lo, hi);
+  };
+  const Link& palm = m->links[static_cast<std::size_t>(m->findLink("palm"))];
+  ASSERT_EQ(palm.collisions.size(), 1u);
+  EXPECT_EQ(palm.collisions[0].kind, ShapeKind::ConvexHull);
+  const double margin = palm.collisions[0].margin_m;
+  auto [lo, hi] = extent(palm.collisions[0]);
+  EXPECT_NEAR(hi.x() - lo.x() + 2 * margin, 0.080, 1e-6);
+  EXPECT_NEAR(hi.y() - lo.y() + 2 * margin, 0.040, 1e-6);
+  EXPECT_NEAR(hi.z() - lo.z() + 2 * margin, 0.020, 1e-6);
+  const Link& finger = m->links[static_cast<std::size_t>(m->findLink("left_finger"))];
+  auto [flo, fhi] = extent(finger.collisions.at(0));
+  EXPECT_NEAR(fhi.z() - flo.z() + 2 * finger.collisions[0].margin_m, 0.060, 1e-6);
+  const Link& sensor = m->links[static_cast<std::size_t>(m->findLink("sensor"))];
+  auto [slo, shi] = extent(sensor.collisions.at(0));
+  EXPECT_NEAR(shi.z() - slo.z() + 2 * sensor.collisions[0].margin_m, 0.030, 1e-6);
+  EXPECT_NEAR(slo.z() - sensor.collisions[0].margin_m, 0.005, 1e-6) << "Collada Z_UP must stay z up";
+  // Frames: the fingers sit 30 mm either side of the palm centre, 20 mm up.
+  World world(PhysicsSettings{}, opt.materials);
+  Body& b = world.addBody(m, btTransform::getIdentity(), BodyOptions{"gripper", true, true});
+  EXPECT_NEAR(b.framePose("left_finger").getOrigin().y(), 0.03, 1e-12);
+  EXPECT_NEAR(b.framePose("right_finger").getOrigin().y(), -0.03, 1e-12);
+  // The mimic coupling: right = -left + 0.001.
+  b.resetJointPosition("left_finger_joint", 0.01);
+  EXPECT_NEAR(b.jointPosition(m->findJoint("right_finger_joint")), -0.009, 1e-12);
+}
+
+// Every file under tests/bad_inputs/ states the element its error must name on its first line:
+// <!-- expect: TEXT -->. Loading must throw InputError naming the file, a line, and TEXT.
+TEST(BadInputs, EachIsAnInputErrorNamingFileAndElement) {
+  namespace fs = std::filesystem;
+  int count = 0;
+  for (const auto& entry : fs::directory_iterator(test::dataPath("bad_inputs"))) {
+    if (entry.path().extension() != ".urdf") continue;
+    std::ifstream in(entry.path());
+    std::string first;
+    std::getline(in, first);
+    std::smatch match;
+    ASSERT_TRUE(std::regex_search(first, match, std::regex("<!-- expect: (.*) -->"))) << entry.path();
+    const std::string expected = match[1];
+    ++count;
+    try {
+      loadUrdfFile(entry.path().string(), test::options());
+      ADD_FAILURE() << entry.path() << " loaded without error";
+    } catch (const InputError& e) {
+      const std::string what = e.what();
+      EXPECT_NE(what.find(entry.path().string()), std::string::npos) << what;
+      EXPECT_NE(what.find(expected), std::string::npos) << entry.path().filename() << ": expected '" << expected << "' in: " << what;
+    } catch (const std::exception& e) {
+      ADD_FAILURE() << entry.path() << " threw a non-input error: " << e.what();
+    }
+  }
+  EXPECT_GE(count, 10);
+}
+
+TEST(Materials, PairEntriesAndCombinationRule) {
+  const MaterialTable& t = test::options().materials;
+  EXPECT_DOUBLE_EQ(t.combine("rubber", "plastic").lateral_friction, 1.0);
+  EXPECT_NEAR(t.combine("steel", "plastic").lateral_friction, std::sqrt(0.5 * 0.4), 1e-12);
+  EXPECT_THROW(MaterialTable::load(test::dataPath("bad_inputs/materials_unknown_key.toml")), InputError);
+}
+
+}  // namespace
+}  // namespace grasplab

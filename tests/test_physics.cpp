@@ -1,0 +1,164 @@
+// Physical validation: resting, friction on an incline, drops, determinism, mimic coupling.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+
+#include "grasplab/scene.hpp"
+#include "grasplab/world.hpp"
+#include "test_support.hpp"
+
+namespace grasplab {
+namespace {
+
+const char* kObjects[] = {"pen", "marker", "screwdriver", "hammer", "maglite", "cellphone", "pipe", "shovel"};
+
+double angleBetween(const btTransform& a, const btTransform& b) {
+  return (a.getRotation().inverse() * b.getRotation()).getAngle();
+}
+
+double wrapAngle(double a) { return std::fabs(std::remainder(a, 2.0 * M_PI)); }
+
+struct TableScene {
+  std::unique_ptr<World> world;
+  Body* table = nullptr;
+  Body* object = nullptr;
+  btTransform rest;
+};
+
+TableScene objectOnTable(const std::string& name, double lift_m = 0.0) {
+  TableScene s;
+  s.world = std::make_unique<World>(PhysicsSettings{}, test::options().materials);
+  s.table = &s.world->addBody(test::load("scenes/table.urdf"), btTransform::getIdentity(), BodyOptions{"table", true, false});
+  auto object = test::load("objects/" + name + ".urdf");
+  s.rest = restingPose(*object, 0, supportSurfaceFrame(*s.table, 0));
+  btTransform start = s.rest;
+  start.getOrigin() += btVector3(0, 0, lift_m);
+  s.object = &s.world->addBody(object, start, BodyOptions{name, false, true});
+  return s;
+}
+
+double maxPenetration(const World& w) {
+  double p = 0.0;
+  for (const ContactPoint& c : w.contacts()) p = std::max(p, -c.distance_m);
+  return p;
+}
+
+class ObjectPhysics : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(ObjectPhysics, RestsInItsNaturalPose) {
+  TableScene s = objectOnTable(GetParam());
+  double worst_penetration = 0.0;
+  const int steps = static_cast<int>(5.0 / s.world->settings().time_step_s);
+  for (int i = 0; i < steps; ++i) {
+    s.world->step();
+    if (i % 50 == 0) worst_penetration = std::max(worst_penetration, maxPenetration(*s.world));
+  }
+  const btTransform end = s.object->rootPose();
+  const double moved = (end.getOrigin() - s.rest.getOrigin()).length();
+  const double turned = angleBetween(end, s.rest);
+  EXPECT_LT(moved, 0.5e-3) << GetParam() << " moved " << moved * 1e3 << " mm in 5 s";
+  EXPECT_LT(wrapAngle(turned), 0.5 * M_PI / 180.0) << GetParam() << " turned " << turned * 180.0 / M_PI << " deg";
+  EXPECT_LT(worst_penetration, 1e-3) << GetParam() << " penetrated " << worst_penetration * 1e3 << " mm";
+}
+
+TEST_P(ObjectPhysics, DropFromTenCentimetresSettlesOnTheTable) {
+  TableScene s = objectOnTable(GetParam(), 0.10);
+  double worst_penetration = 0.0;
+  const int steps = static_cast<int>(3.0 / s.world->settings().time_step_s);
+  for (int i = 0; i < steps; ++i) {
+    s.world->step();
+    worst_penetration = std::max(worst_penetration, maxPenetration(*s.world));
+  }
+  const btTransform end = s.object->rootPose();
+  // Above the table top, resting (no tunnelling), and at rest.
+  const double lowest_allowed = s.rest.getOrigin().z() - 0.03;
+  EXPECT_GT(end.getOrigin().z(), lowest_allowed) << GetParam() << " fell through or off the table";
+  EXPECT_LT(end.getOrigin().z(), s.rest.getOrigin().z() + 0.05) << GetParam() << " did not come down";
+  EXPECT_LT(s.object->rootLinearVelocity().length(), 0.01) << GetParam() << " still moving";
+  EXPECT_LT(s.object->rootAngularVelocity().length(), 0.1) << GetParam() << " still turning";
+  EXPECT_LT(worst_penetration, 3e-3) << GetParam() << " penetrated " << worst_penetration * 1e3 << " mm on impact";
+}
+
+INSTANTIATE_TEST_SUITE_P(AllObjects, ObjectPhysics, ::testing::ValuesIn(kObjects),
+                         [](const ::testing::TestParamInfo<const char*>& info) { return std::string(info.param); });
+
+// A box on a plane tilted by theta: stays when tan(theta) < mu - 0.05, slides when > mu + 0.05.
+double slideOnIncline(double theta, double* mu_out) {
+  const std::string plane = R"(<robot name="plane"><link name="plane"><collision><origin xyz="0 0 -0.05"/>
+    <geometry><box size="2 2 0.1"/></geometry></collision><contact><material name="wood"/></contact></link></robot>)";
+  const std::string box = R"(<robot name="box"><link name="box"><inertial><mass value="0.5"/>
+    <inertia ixx="2.6e-4" ixy="0" ixz="0" iyy="2.6e-4" iyz="0" izz="2.6e-4"/></inertial>
+    <collision><geometry><box size="0.05 0.05 0.05"/></geometry></collision>
+    <contact><material name="plastic"/></contact></link></robot>)";
+  const auto& opt = test::options();
+  *mu_out = opt.materials.combine("wood", "plastic").lateral_friction;
+  World world(PhysicsSettings{}, opt.materials);
+  btTransform tilt(btQuaternion(btVector3(0, 1, 0), theta), btVector3(0, 0, 0));
+  world.addBody(loadUrdfString(plane, "plane", ".", opt), tilt, BodyOptions{"plane", true, false});
+  btTransform start = tilt * btTransform(btQuaternion::getIdentity(), btVector3(0, 0, 0.025));
+  Body& b = world.addBody(loadUrdfString(box, "box", ".", opt), start, BodyOptions{"box", false, true});
+  world.step(2000);
+  return (b.rootPose().getOrigin() - start.getOrigin()).length();
+}
+
+TEST(Friction, BoxOnInclineHoldsBelowAndSlidesAboveTheFrictionAngle) {
+  double mu = 0.0;
+  slideOnIncline(0.0, &mu);
+  const double hold = std::atan(mu - 0.05);
+  const double slide = std::atan(mu + 0.05);
+  const double held = slideOnIncline(hold, &mu);
+  const double slid = slideOnIncline(slide, &mu);
+  EXPECT_LT(held, 1e-3) << "mu " << mu << ": the box crept " << held * 1e3 << " mm at tan(theta) = mu - 0.05";
+  EXPECT_GT(slid, 0.05) << "mu " << mu << ": the box moved only " << slid * 1e3 << " mm at tan(theta) = mu + 0.05";
+}
+
+TEST(Determinism, SameSceneTwiceGivesBitIdenticalStates) {
+  auto run = []() {
+    TableScene s = objectOnTable("hammer", 0.05);
+    Body& pen_body = s.world->addBody(test::load("objects/pen.urdf"),
+                                      btTransform(btQuaternion(btVector3(0, 0, 1), 0.3), btVector3(0.2, 0.1, 0.08)),
+                                      BodyOptions{"pen", false, true});
+    (void)pen_body;
+    std::vector<std::uint64_t> hashes;
+    for (int i = 0; i < 4; ++i) {
+      s.world->step(500);
+      hashes.push_back(s.world->stateHash());
+    }
+    return hashes;
+  };
+  const auto a = run();
+  const auto b = run();
+  EXPECT_EQ(a, b);
+  EXPECT_NE(a.front(), a.back()) << "the scene should move between the samples";
+}
+
+TEST(Mimic, HandCouplingHoldsWhileTheFingersMove) {
+  const auto hand = test::load("robots/bh280.urdf");
+  PhysicsSettings settings;
+  settings.gravity_mps2 = {0, 0, -9.81};
+  World world(settings, test::options().materials);
+  Body& b = world.addBody(hand, btTransform::getIdentity(), BodyOptions{"hand", true, true});
+  const int inner = hand->findJoint("bh_finger1_inner_joint");
+  const int outer = hand->findJoint("bh_finger1_outer_joint");
+  const int spread = hand->findJoint("bh_finger1_spread_joint");
+  const int spread2 = hand->findJoint("bh_finger2_spread_joint");
+  ASSERT_GE(inner, 0);
+  b.resetJointPosition(inner, 0.6);
+  b.resetJointPosition(spread, 0.4);
+  EXPECT_NEAR(b.jointPosition(outer), 0.2, 1e-12);
+  EXPECT_NEAR(b.jointPosition(spread2), 0.4, 1e-12);
+  // Drive the leader with a torque for a while; the follower must track multiplier * leader.
+  for (int i = 0; i < 1000; ++i) {
+    b.multibody().addJointTorque(Body::bulletLink(hand->joints[static_cast<std::size_t>(inner)].child_link), 0.05);
+    world.step();
+  }
+  const double q_inner = b.jointPosition(inner);
+  EXPECT_GT(std::fabs(q_inner - 0.6), 0.05) << "the inner joint should have moved";
+  EXPECT_NEAR(b.jointPosition(outer), q_inner / 3.0, 2e-3);
+  EXPECT_NEAR(b.jointPosition(spread2), b.jointPosition(spread), 2e-3);
+}
+
+}  // namespace
+}  // namespace grasplab
