@@ -36,7 +36,7 @@ if(GRASPLAB_WERROR)
   list(APPEND GRASPLAB_WARNINGS -Werror)
 endif()
 
-set(GRASPLAB_INSTALL_ASSETS_DIR "${CMAKE_INSTALL_FULL_DATADIR}/grasplab/assets")
+set(GRASPLAB_INSTALL_ASSETS_DIR "${CMAKE_INSTALL_DATADIR}/grasplab/assets")  # relative to the prefix
 
 add_subdirectory(lib)
 add_subdirectory(plugins)
@@ -51,7 +51,8 @@ include(CMakePackageConfigHelpers)
 install(DIRECTORY assets/ DESTINATION ${CMAKE_INSTALL_DATADIR}/grasplab/assets)
 install(EXPORT grasplabTargets NAMESPACE grasplab:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/grasplab)
 configure_package_config_file(cmake/grasplabConfig.cmake.in ${CMAKE_BINARY_DIR}/grasplabConfig.cmake
-                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/grasplab)
+                              INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/grasplab
+                              PATH_VARS GRASPLAB_INSTALL_ASSETS_DIR)
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/grasplabConfigVersion.cmake COMPATIBILITY SameMinorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/grasplabConfig.cmake ${CMAKE_BINARY_DIR}/grasplabConfigVersion.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/grasplab)

@@ -20,7 +20,7 @@ target_compile_features(grasplab PUBLIC cxx_std_17)
 target_compile_options(grasplab PRIVATE ${GRASPLAB_WARNINGS})
 target_compile_definitions(grasplab PRIVATE
   GRASPLAB_SOURCE_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
-  GRASPLAB_INSTALL_ASSETS_DIR="${GRASPLAB_INSTALL_ASSETS_DIR}")
+  GRASPLAB_INSTALL_ASSETS_DIR="${CMAKE_INSTALL_PREFIX}/${GRASPLAB_INSTALL_ASSETS_DIR}")
 target_link_libraries(grasplab
   PUBLIC PkgConfig::BULLET
   PRIVATE PkgConfig::URDFDOM PkgConfig::TINYXML2 PkgConfig::ASSIMP tomlplusplus::tomlplusplus Eigen3::Eigen)

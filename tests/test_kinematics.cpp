@@ -58,14 +58,15 @@ TEST(WamKinematics, MultibodyFramesMatchDhAtRandomConfigurations) {
         const btTransform expected = base * dhFrame(q, i);
         const btTransform got = arm.framePose("wam_link" + std::to_string(i)) * dhOffset(kWam[i - 1]);
         worst_pos = std::max(worst_pos, (expected.getOrigin() - got.getOrigin()).length());
-        worst_rot = std::max(worst_rot, (expected.getRotation().inverse() * got.getRotation()).getAngle());
+        for (int r = 0; r < 3; ++r)
+          worst_rot = std::max(worst_rot, (expected.getBasis()[r] - got.getBasis()[r]).length());
       }
       const btTransform flange = arm.framePose("wam_flange");
       const btTransform expected7 = base * dhFrame(q, 7);
       worst_pos = std::max(worst_pos, (expected7.getOrigin() - flange.getOrigin()).length());
     }
     EXPECT_LT(worst_pos, 1e-9) << file << ": worst position error " << worst_pos << " m";
-    EXPECT_LT(std::min(worst_rot, 2 * M_PI - worst_rot), 1e-9) << file << ": worst rotation error " << worst_rot << " rad";
+    EXPECT_LT(worst_rot, 1e-9) << file << ": worst rotation-matrix row error " << worst_rot;
   }
 }
 

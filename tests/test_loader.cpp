@@ -83,8 +83,8 @@ TEST(Loader, ThirdPartyStyleDescriptionWithPackageUrisAndMillimetreMeshes) {
   const auto m = loadUrdfFile(test::dataPath("data/packages/acme_gripper_pkg/urdf/acme_gripper.urdf"), opt);
   EXPECT_EQ(m->name, "acme_gripper");
   EXPECT_NEAR(m->totalMass(), 0.5 + 0.1 + 0.1 + 0.05, 1e-12);
-  EXPECT_EQ(m->dof(), 3);
-  EXPECT_EQ(m->independentDof(), 2);
+  EXPECT_EQ(m->dof(), 2);  // two prismatic fingers; the fixed sensor and tool frame add none
+  EXPECT_EQ(m->independentDof(), 1);
   const Joint& right = m->joints[static_cast<std::size_t>(m->findJoint("right_finger_joint"))];
   ASSERT_TRUE(right.mimic.has_value());
   EXPECT_DOUBLE_EQ(right.mimic->multiplier, -1.0);
@@ -100,22 +100,26 @@ TEST(Loader, ThirdPartyStyleDescriptionWithPackageUrisAndMillimetreMeshes) {
   ASSERT_EQ(palm.collisions.size(), 1u);
   EXPECT_EQ(palm.collisions[0].kind, ShapeKind::ConvexHull);
   const double margin = palm.collisions[0].margin_m;
+  // btConvexHullComputer shrinks on an integer grid: sizes hold to about 0.01 mm.
+  const double tol = 2e-5;
   auto [lo, hi] = extent(palm.collisions[0]);
-  EXPECT_NEAR(hi.x() - lo.x() + 2 * margin, 0.080, 1e-6);
-  EXPECT_NEAR(hi.y() - lo.y() + 2 * margin, 0.040, 1e-6);
-  EXPECT_NEAR(hi.z() - lo.z() + 2 * margin, 0.020, 1e-6);
+  EXPECT_NEAR(hi.x() - lo.x() + 2 * margin, 0.080, tol);
+  EXPECT_NEAR(hi.y() - lo.y() + 2 * margin, 0.040, tol);
+  EXPECT_NEAR(hi.z() - lo.z() + 2 * margin, 0.020, tol);
   const Link& finger = m->links[static_cast<std::size_t>(m->findLink("left_finger"))];
   auto [flo, fhi] = extent(finger.collisions.at(0));
-  EXPECT_NEAR(fhi.z() - flo.z() + 2 * finger.collisions[0].margin_m, 0.060, 1e-6);
+  EXPECT_NEAR(fhi.z() - flo.z() + 2 * finger.collisions[0].margin_m, 0.060, tol);
   const Link& sensor = m->links[static_cast<std::size_t>(m->findLink("sensor"))];
   auto [slo, shi] = extent(sensor.collisions.at(0));
-  EXPECT_NEAR(shi.z() - slo.z() + 2 * sensor.collisions[0].margin_m, 0.030, 1e-6);
-  EXPECT_NEAR(slo.z() - sensor.collisions[0].margin_m, 0.005, 1e-6) << "Collada Z_UP must stay z up";
-  // Frames: the fingers sit 30 mm either side of the palm centre, 20 mm up.
+  EXPECT_NEAR(shi.z() - slo.z() + 2 * sensor.collisions[0].margin_m, 0.030, tol);
+  EXPECT_NEAR(slo.z() - sensor.collisions[0].margin_m, 0.005, tol) << "Collada Z_UP must stay z up";
+  // Frames: the fingers sit 30 mm either side of the palm centre, 20 mm up; at zero the mimic
+  // offset moves the right finger 1 mm in.
   World world(PhysicsSettings{}, opt.materials);
   Body& b = world.addBody(m, btTransform::getIdentity(), BodyOptions{"gripper", true, true});
   EXPECT_NEAR(b.framePose("left_finger").getOrigin().y(), 0.03, 1e-12);
-  EXPECT_NEAR(b.framePose("right_finger").getOrigin().y(), -0.03, 1e-12);
+  EXPECT_NEAR(b.framePose("right_finger").getOrigin().y(), -0.029, 1e-12);
+  EXPECT_NEAR(b.framePose("tool_frame").getOrigin().z(), 0.1, 1e-12);
   // The mimic coupling: right = -left + 0.001.
   b.resetJointPosition("left_finger_joint", 0.01);
   EXPECT_NEAR(b.jointPosition(m->findJoint("right_finger_joint")), -0.009, 1e-12);

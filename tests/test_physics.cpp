@@ -147,7 +147,7 @@ TEST(Mimic, HandCouplingHoldsWhileTheFingersMove) {
   ASSERT_GE(inner, 0);
   b.resetJointPosition(inner, 0.6);
   b.resetJointPosition(spread, 0.4);
-  EXPECT_NEAR(b.jointPosition(outer), 0.2, 1e-12);
+  EXPECT_NEAR(b.jointPosition(outer), 0.2, 1e-9);  // the URDF spells 1/3 with 10 digits
   EXPECT_NEAR(b.jointPosition(spread2), 0.4, 1e-12);
   // Drive the leader with a torque for a while; the follower must track multiplier * leader.
   for (int i = 0; i < 1000; ++i) {

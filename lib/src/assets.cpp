@@ -9,6 +9,13 @@ std::string defaultAssetDirectory() {
   namespace fs = std::filesystem;
   std::error_code ec;
   if (const char* env = std::getenv("GRASPLAB_ASSETS"); env && *env) return env;
+  // An installed program finds the assets beside it (PREFIX/bin -> PREFIX/share/grasplab/assets),
+  // wherever the prefix was moved; a build tree uses the source tree's.
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed = exe.parent_path().parent_path() / "share" / "grasplab" / "assets";
+    if (fs::is_directory(installed, ec)) return installed.string();
+  }
   for (const char* dir : {GRASPLAB_SOURCE_ASSETS_DIR, GRASPLAB_INSTALL_ASSETS_DIR})
     if (fs::is_directory(dir, ec)) return dir;
   return "";

@@ -188,7 +188,10 @@ World::World(const PhysicsSettings& settings, const MaterialTable& materials)
   info.m_linearSlop = settings.linear_slop_m;
   info.m_warmstartingFactor = settings.warmstarting_factor;
   info.m_timeStep = settings.time_step_s;
-  info.m_solverMode = SOLVER_USE_WARMSTARTING | SOLVER_SIMD;  // no friction anchors (they spin round objects up)
+  // Two friction directions per contact: with one, Bullet picks the direction from rigid-body
+  // velocities only, which multibodies do not have, so a multibody would get a fixed arbitrary
+  // direction and slide freely along the other. No friction anchors (they spin round objects up).
+  info.m_solverMode = SOLVER_USE_WARMSTARTING | SOLVER_SIMD | SOLVER_USE_2_FRICTION_DIRECTIONS;
 }
 
 World::~World() {

@@ -8,8 +8,9 @@
 
 namespace grasplab {
 
-// The asset directory: $GRASPLAB_ASSETS if set, else the source tree's assets/ (a build tree),
-// else the installed share/grasplab/assets. Returns "" when none exists.
+// The asset directory: $GRASPLAB_ASSETS if set, else PREFIX/share/grasplab/assets beside the
+// running program's PREFIX/bin, else the source tree's assets/ (a build tree), else the install
+// prefix configured at build time. Returns "" when none exists.
 std::string defaultAssetDirectory();
 
 // Load options with the asset directory's materials.toml and a package path made of
