@@ -162,3 +162,21 @@ TEST(Materials, PairEntriesAndCombinationRule) {
 
 }  // namespace
 }  // namespace grasplab
+
+namespace grasplab {
+namespace {
+
+TEST(Materials, ExplicitContactValuesOverrideTheMaterial) {
+  const std::string xml = R"(<robot name="r"><link name="a"><inertial><mass value="1"/>
+    <inertia ixx="0.01" ixy="0" ixz="0" iyy="0.01" iyz="0" izz="0.01"/></inertial>
+    <contact><material name="rubber"/><lateral_friction value="0.9"/><rolling_friction value="0.002"/></contact>
+    </link></robot>)";
+  const auto m = loadUrdfString(xml, "inline", ".", test::options());
+  EXPECT_EQ(m->links[0].contact_material, "rubber");
+  EXPECT_DOUBLE_EQ(m->links[0].contact.lateral_friction, 0.9);
+  EXPECT_DOUBLE_EQ(m->links[0].contact.rolling_friction, 0.002);
+  EXPECT_DOUBLE_EQ(m->links[0].contact.spinning_friction, test::options().materials.material("rubber").spinning_friction);
+}
+
+}  // namespace
+}  // namespace grasplab

@@ -162,3 +162,25 @@ TEST(Mimic, HandCouplingHoldsWhileTheFingersMove) {
 
 }  // namespace
 }  // namespace grasplab
+
+namespace grasplab {
+namespace {
+
+TEST(JointLimits, ATorqueAgainstALimitIsHeldThere) {
+  const auto arm = test::load("robots/wam7.urdf");
+  PhysicsSettings settings;
+  settings.gravity_mps2 = {0, 0, 0};
+  World world(settings, test::options().materials);
+  Body& b = world.addBody(arm, btTransform::getIdentity(), BodyOptions{"arm", true, false});
+  const int j1 = arm->findJoint("wam_j1");
+  const Joint& joint = arm->joints[static_cast<std::size_t>(j1)];
+  for (int i = 0; i < 3000; ++i) {
+    b.multibody().addJointTorque(Body::bulletLink(joint.child_link), 20.0);
+    world.step();
+  }
+  EXPECT_NEAR(b.jointPosition(j1), joint.upper, 0.01) << "wam_j1 should rest on its upper limit";
+  EXPECT_LT(b.jointPosition(j1), joint.upper + 0.01);
+}
+
+}  // namespace
+}  // namespace grasplab

@@ -32,7 +32,9 @@ struct PhysicsSettings {
   bool allow_sleeping = false;               // resting bodies keep being simulated
 
   // --- Joint limits and mimic couplings (constraints inside one robot)
-  double joint_limit_max_torque_nm = 1000.0;  // N m (or N); most a limit may push
+  // N m (or N); most a joint limit may push. Large, so a limit is a rigid stop: Bullet's limit
+  // constraint does not push a violated limit back, so whatever it lets through stays.
+  double joint_limit_max_torque_nm = 1e5;
   double mimic_max_torque_nm = 100.0;         // N m (or N); most a mimic coupling may transmit
 };
 
