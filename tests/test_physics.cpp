@@ -180,6 +180,11 @@ TEST(JointLimits, ATorqueAgainstALimitIsHeldThere) {
   }
   EXPECT_NEAR(b.jointPosition(j1), joint.upper, 0.01) << "wam_j1 should rest on its upper limit";
   EXPECT_LT(b.jointPosition(j1), joint.upper + 0.01);
+  // Link poses follow the simulation (not only resets): link 1 is the base turned by q1 about z.
+  const btTransform link1 = b.framePose("wam_link1");
+  const btQuaternion expected(btVector3(0, 0, 1), b.jointPosition(j1));
+  EXPECT_LT((link1.getBasis()[0] - btMatrix3x3(expected)[0]).length(), 1e-9);
+  EXPECT_NEAR(link1.getOrigin().z(), 0.346, 1e-9);
 }
 
 }  // namespace

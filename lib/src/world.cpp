@@ -226,6 +226,7 @@ Body& World::addBody(std::shared_ptr<const RobotModel> model_ptr, const btTransf
   body->name_ = options.name.empty() ? model.name : options.name;
   body->index_ = static_cast<int>(bodies_.size());
   body->fixed_base_ = options.fixed_base;
+  body->world_steps_ = &steps_;
   for (auto [a, b] : model.disabled_collisions) body->disabled_pairs_.emplace_back(Body::bulletLink(a), Body::bulletLink(b));
   std::sort(body->disabled_pairs_.begin(), body->disabled_pairs_.end());
 
@@ -330,14 +331,13 @@ Body& World::addBody(std::shared_ptr<const RobotModel> model_ptr, const btTransf
   // All joints at zero, mimic followers at their offsets.
   for (std::size_t j = 0; j < model.joints.size(); ++j)
     if (model.joints[j].movable() && !model.joints[j].mimic) ref.resetJointPosition(static_cast<int>(j), 0.0);
-  ref.refreshKinematics();
+  ref.updateColliders();
   return ref;
 }
 
 void World::step() {
   impl_->world->stepSimulation(settings_.time_step_s, 0, settings_.time_step_s);
   ++steps_;
-  for (auto& b : bodies_) b->refreshKinematics();
 }
 
 void World::step(int steps) {
@@ -410,14 +410,21 @@ std::vector<ContactPoint> World::contacts() const {
 
 // ------------------------------------------------------------------------------------------ Body
 
-void Body::refreshKinematics() {
-  // Bullet updates the cached link transforms lazily; make them current for pose queries.
+void Body::ensureKinematics() const {
+  if (kinematics_at_step_ == *world_steps_) return;
   multibody_->forwardKinematics(scratch_q_, scratch_m_);
+  kinematics_at_step_ = *world_steps_;
+}
+
+void Body::updateColliders() {
+  kinematics_at_step_ = -1;
+  ensureKinematics();
   multibody_->updateCollisionObjectWorldTransforms(scratch_q_, scratch_m_);
 }
 
 btTransform Body::linkPose(int model_link) const {
   const Link& link = model_->links.at(static_cast<std::size_t>(model_link));
+  if (model_link != 0) ensureKinematics();
   const btTransform principal = model_link == 0 ? multibody_->getBaseWorldTransform()
                                                 : multibody_->getLink(bulletLink(model_link)).m_cachedWorldTransform;
   return principal * link.inertial.principal_frame.inverse();
@@ -457,7 +464,7 @@ void Body::resetJointPosition(int model_joint, double q) {
       multibody_->setJointVel(bulletLink(f.child_link), 0.0);
     }
   }
-  refreshKinematics();
+  updateColliders();
 }
 
 void Body::resetJointPosition(const std::string& joint, double q) {

@@ -73,15 +73,20 @@ class Body {
  private:
   friend class World;
   Body() = default;
-  void refreshKinematics();
+  // Bullet caches link transforms only when asked; poses are refreshed lazily, at most once per
+  // world step, so the step loop pays nothing for bodies nobody queries.
+  void ensureKinematics() const;
+  void updateColliders();
   std::shared_ptr<const RobotModel> model_;
+  const std::int64_t* world_steps_ = nullptr;   // the owning world's step counter
+  mutable std::int64_t kinematics_at_step_ = -1;  // step at which the cached transforms were made
   std::string name_;
   int index_ = -1;
   bool fixed_base_ = false;
   btMultiBody* multibody_ = nullptr;
   std::vector<std::pair<int, int>> disabled_pairs_;  // Bullet link indices, sorted, first < second
-  btAlignedObjectArray<btQuaternion> scratch_q_;     // forward-kinematics work space
-  btAlignedObjectArray<btVector3> scratch_m_;
+  mutable btAlignedObjectArray<btQuaternion> scratch_q_;  // forward-kinematics work space
+  mutable btAlignedObjectArray<btVector3> scratch_m_;
 };
 
 class World {
