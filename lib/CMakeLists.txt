@@ -7,6 +7,12 @@ add_library(grasplab SHARED
   src/mesh_loader.cpp
   src/model.cpp
   src/package_resolver.cpp
+  src/random.cpp
+  src/rig.cpp
+  src/arm_control.cpp
+  src/finger_control.cpp
+  src/hand_kinematics.cpp
+  src/sensors.cpp
   src/scene.cpp
   src/urdf_loader.cpp
   src/world.cpp
@@ -23,7 +29,7 @@ target_compile_definitions(grasplab PRIVATE
   GRASPLAB_INSTALL_ASSETS_DIR="${CMAKE_INSTALL_PREFIX}/${GRASPLAB_INSTALL_ASSETS_DIR}")
 target_link_libraries(grasplab
   PUBLIC PkgConfig::BULLET
-  PRIVATE PkgConfig::URDFDOM PkgConfig::TINYXML2 PkgConfig::ASSIMP tomlplusplus::tomlplusplus Eigen3::Eigen)
+  PRIVATE PkgConfig::URDFDOM PkgConfig::TINYXML2 PkgConfig::ASSIMP PkgConfig::KDL tomlplusplus::tomlplusplus Eigen3::Eigen)
 set_target_properties(grasplab PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 
 add_executable(grasplab_cli cli/main.cpp cli/inspect.cpp cli/smoke.cpp)

@@ -349,6 +349,13 @@ def wam_links_xml(prefix="wam_"):
     return "".join(out)
 
 
+def wam_disabled_collisions_xml(prefix="wam_"):
+    """Links two joints apart overlap where the real arm's housings nest (shoulder, wrist): like an
+    SRDF, they never collide. Adjacent links are excluded by the loader anyway."""
+    pairs = [(f"{prefix}base", f"{prefix}link2")] + [(f"{prefix}link{i}", f"{prefix}link{i + 2}") for i in range(1, 6)]
+    return "".join(f"    <disable_collisions link1=\"{a}\" link2=\"{b}\"/>\n" for a, b in pairs)
+
+
 def wam_joints_xml(prefix="wam_"):
     out = []
     parent = f"{prefix}base"
@@ -494,7 +501,7 @@ def gen_robots():
               "BH8-280 outer link with a rounded rubber fingertip, along +z from the distal joint")
 
     wam = (HEADER + "<robot name=\"wam7\">\n" + materials_xml() + wam_links_xml() + wam_joints_xml()
-           + "</robot>\n")
+           + "  <grasplab>\n" + wam_disabled_collisions_xml() + "  </grasplab>\n</robot>\n")
     write(os.path.join(d, "wam7.urdf"), wam)
 
     bh_links, bh_joints, bh_ext = bh_links_and_joints()
@@ -505,11 +512,13 @@ def gen_robots():
     ft_xml = (f"  <link name=\"wam_ft_sensor\">\n" + inertial_xml(ft)
               + shape_xml(cyl_geom(0.045, 0.012), (0, 0, 0.006), material="bh_black")
               + contact_xml("aluminium") + "  </link>\n"
-              "  <joint name=\"wrist_ft\" type=\"fixed\">\n    <parent link=\"wam_flange\"/>\n"
+              "  <joint name=\"ft_mount\" type=\"fixed\">\n    <parent link=\"wam_flange\"/>\n"
               "    <child link=\"wam_ft_sensor\"/>\n    " + origin_xml() + "\n  </joint>\n"
-              "  <joint name=\"ft_to_hand\" type=\"fixed\">\n    <parent link=\"wam_ft_sensor\"/>\n"
+              "  <!-- The sensing element: the wrench across this joint is what the F/T sensor reads. -->\n"
+              "  <joint name=\"wrist_ft\" type=\"fixed\">\n    <parent link=\"wam_ft_sensor\"/>\n"
               "    <child link=\"bh_base\"/>\n    " + origin_xml((0, 0, 0.012), (0, 0, math.pi)) + "\n  </joint>\n")
-    ext = bh_ext.replace("  <grasplab>\n", "  <grasplab>\n    <disable_collisions link1=\"wam_link7\" link2=\"bh_base\"/>\n"
+    ext = bh_ext.replace("  <grasplab>\n", "  <grasplab>\n" + wam_disabled_collisions_xml()
+                         + "    <disable_collisions link1=\"wam_link7\" link2=\"bh_base\"/>\n"
                          "    <disable_collisions link1=\"wam_link6\" link2=\"wam_ft_sensor\"/>\n"
                          "    <disable_collisions link1=\"wam_link6\" link2=\"bh_base\"/>\n")
     write(os.path.join(d, "wam7_bh280.urdf"),

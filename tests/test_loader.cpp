@@ -52,7 +52,9 @@ TEST(Assets, WamHandHasTheWristSensorAndCoupledFingers) {
   const int ft = m->findJoint("wrist_ft");
   ASSERT_GE(ft, 0);
   EXPECT_EQ(m->joints[static_cast<std::size_t>(ft)].type, JointType::Fixed);
-  EXPECT_NEAR(m->links[static_cast<std::size_t>(m->joints[static_cast<std::size_t>(ft)].child_link)].inertial.mass_kg, 0.136, 1e-12);
+  // The sensor body (136 g) hangs from the flange; wrist_ft joins it to the hand.
+  EXPECT_EQ(m->links[static_cast<std::size_t>(m->joints[static_cast<std::size_t>(ft)].child_link)].name, "bh_base");
+  EXPECT_NEAR(m->links[static_cast<std::size_t>(m->findLink("wam_ft_sensor"))].inertial.mass_kg, 0.136, 1e-12);
   EXPECT_EQ(m->independentDof(), 7 + 4);  // arm + spread + three inner joints
   for (int f = 1; f <= 3; ++f) {
     const Joint& outer = m->joints[static_cast<std::size_t>(m->findJoint("bh_finger" + std::to_string(f) + "_outer_joint"))];

@@ -189,3 +189,26 @@ TEST(JointLimits, ATorqueAgainstALimitIsHeldThere) {
 
 }  // namespace
 }  // namespace grasplab
+
+namespace grasplab {
+namespace {
+
+TEST(SelfCollision, RobotsAtRestTouchThemselvesNowhere) {
+  const std::vector<double> palm_down{0, 0.85, 0, 2.05, 0, 0.241593, 0};
+  for (const char* file : {"robots/wam7.urdf", "robots/bh280.urdf", "robots/wam7_bh280.urdf"}) {
+    for (int config = 0; config < 2; ++config) {
+      const auto model = test::load(file);
+      World world(PhysicsSettings{}, test::options().materials);
+      Body& b = world.addBody(model, btTransform::getIdentity(), BodyOptions{"robot", true, true});
+      if (config == 1 && model->findJoint("wam_j1") >= 0)
+        for (std::size_t k = 0; k < palm_down.size(); ++k) b.resetJointPosition("wam_j" + std::to_string(k + 1), palm_down[k]);
+      world.step();
+      for (const ContactPoint& c : world.contacts())
+        ADD_FAILURE() << file << " config " << config << ": " << model->links[static_cast<std::size_t>(c.link_a)].name << " touches "
+                      << model->links[static_cast<std::size_t>(c.link_b)].name << " (" << c.distance_m * 1e3 << " mm)";
+    }
+  }
+}
+
+}  // namespace
+}  // namespace grasplab

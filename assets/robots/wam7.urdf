@@ -219,4 +219,12 @@
     <child link="wam_flange"/>
     <origin xyz="0 0 0.06" rpy="0 0 0"/>
   </joint>
+  <grasplab>
+    <disable_collisions link1="wam_base" link2="wam_link2"/>
+    <disable_collisions link1="wam_link1" link2="wam_link3"/>
+    <disable_collisions link1="wam_link2" link2="wam_link4"/>
+    <disable_collisions link1="wam_link3" link2="wam_link5"/>
+    <disable_collisions link1="wam_link4" link2="wam_link6"/>
+    <disable_collisions link1="wam_link5" link2="wam_link7"/>
+  </grasplab>
 </robot>

@@ -238,12 +238,13 @@
       <material name="aluminium"/>
     </contact>
   </link>
-  <joint name="wrist_ft" type="fixed">
+  <joint name="ft_mount" type="fixed">
     <parent link="wam_flange"/>
     <child link="wam_ft_sensor"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
   </joint>
-  <joint name="ft_to_hand" type="fixed">
+  <!-- The sensing element: the wrench across this joint is what the F/T sensor reads. -->
+  <joint name="wrist_ft" type="fixed">
     <parent link="wam_ft_sensor"/>
     <child link="bh_base"/>
     <origin xyz="0 0 0.012" rpy="0 0 3.141592654"/>
@@ -513,6 +514,12 @@
     <origin xyz="0 -0.03479479153 0.03864353092" rpy="0.7330382858 0 0"/>
   </joint>
   <grasplab>
+    <disable_collisions link1="wam_base" link2="wam_link2"/>
+    <disable_collisions link1="wam_link1" link2="wam_link3"/>
+    <disable_collisions link1="wam_link2" link2="wam_link4"/>
+    <disable_collisions link1="wam_link3" link2="wam_link5"/>
+    <disable_collisions link1="wam_link4" link2="wam_link6"/>
+    <disable_collisions link1="wam_link5" link2="wam_link7"/>
     <disable_collisions link1="wam_link7" link2="bh_base"/>
     <disable_collisions link1="wam_link6" link2="wam_ft_sensor"/>
     <disable_collisions link1="wam_link6" link2="bh_base"/>

@@ -301,12 +301,14 @@ Body& World::addBody(std::shared_ptr<const RobotModel> model_ptr, const btTransf
   }
 
   // Joint limits and mimic couplings.
+  body->mimic_constraints_.assign(model.joints.size(), nullptr);
   for (std::size_t j = 0; j < model.joints.size(); ++j) {
     const Joint& joint = model.joints[j];
     const int bl = Body::bulletLink(joint.child_link);
     if (joint.has_limits) {
       auto limit = std::make_unique<btMultiBodyJointLimitConstraint>(raw, bl, joint.lower, joint.upper);
       limit->setMaxAppliedImpulse(settings_.joint_limit_max_torque_nm * settings_.time_step_s);
+      limit->finalizeMultiDof();
       w.world->addMultiBodyConstraint(limit.get());
       w.constraints.push_back(std::move(limit));
     }
@@ -321,7 +323,9 @@ Body& World::addBody(std::shared_ptr<const RobotModel> model_ptr, const btTransf
       gear->setRelativePositionTarget(joint.mimic->offset);
       gear->setErp(settings_.joint_erp);
       gear->setMaxAppliedImpulse(settings_.mimic_max_torque_nm * settings_.time_step_s);
+      gear->finalizeMultiDof();
       w.world->addMultiBodyConstraint(gear.get());
+      body->mimic_constraints_[j] = gear.get();
       w.constraints.push_back(std::move(gear));
     }
   }
@@ -465,6 +469,11 @@ void Body::resetJointPosition(int model_joint, double q) {
     }
   }
   updateColliders();
+}
+
+btMultiBodyConstraint* Body::mimicConstraint(int model_joint) const {
+  if (model_joint < 0 || model_joint >= static_cast<int>(mimic_constraints_.size())) return nullptr;
+  return mimic_constraints_[static_cast<std::size_t>(model_joint)];
 }
 
 void Body::resetJointPosition(const std::string& joint, double q) {

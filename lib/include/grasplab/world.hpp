@@ -19,6 +19,7 @@
 #include "grasplab/physics_settings.hpp"
 
 class btMultiBody;
+class btMultiBodyConstraint;
 class btMultiBodyDynamicsWorld;
 
 namespace grasplab {
@@ -70,6 +71,11 @@ class Body {
   void resetJointPosition(int model_joint, double q);
   void resetJointPosition(const std::string& joint, double q);
 
+  // The constraint that realises a joint's <mimic> coupling (nullptr when it has none). A
+  // controller may switch it off (setMaxAppliedImpulse(0)) and on, as the BH8-280's TorqueSwitch
+  // decouples a finger's outer link.
+  btMultiBodyConstraint* mimicConstraint(int model_joint) const;
+
  private:
   friend class World;
   Body() = default;
@@ -85,6 +91,7 @@ class Body {
   bool fixed_base_ = false;
   btMultiBody* multibody_ = nullptr;
   std::vector<std::pair<int, int>> disabled_pairs_;  // Bullet link indices, sorted, first < second
+  std::vector<btMultiBodyConstraint*> mimic_constraints_;  // per model joint, owned by the world
   mutable btAlignedObjectArray<btQuaternion> scratch_q_;  // forward-kinematics work space
   mutable btAlignedObjectArray<btVector3> scratch_m_;
 };

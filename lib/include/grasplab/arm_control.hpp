@@ -1,0 +1,74 @@
+// Velocity-based operational-space control of the hand through the arm (paper Eq. 1 and 2):
+//   qdot_d = J+ xdot_d + lambda (I - J+ J) grad H(q)        (H: joint-limit avoidance)
+//   tau    = M(q) qddot_d + C(q, qdot) + g(q) + K (qdot_d - qdot)
+// with M, C, g and J from Orocos KDL, built from the same btMultiBody that Bullet simulates (so
+// the controller's model is the simulated one), and the hand beyond the arm's tip lumped into
+// the last link at its current finger configuration.
+//
+// Frames: "base" is the arm's base link principal frame; the control frame is the rig's palm
+// frame. A twist is (linear m/s of the control frame's origin, angular rad/s).
+#pragma once
+
+#include <LinearMath/btTransform.h>
+
+#include <memory>
+#include <vector>
+
+#include "grasplab/rig.hpp"
+
+namespace grasplab {
+
+struct Twist {
+  btVector3 linear{0, 0, 0};   // m/s
+  btVector3 angular{0, 0, 0};  // rad/s
+};
+
+enum class TwistFrame { Palm, World };
+
+struct OscParams {
+  double velocity_gain_per_s = 60.0;     // K = gain * diag(M(q)): joint velocity loop bandwidth
+  double nullspace_gain = 0.0;           // lambda; 0 disables the null-space term
+  double pseudoinverse_damping = 1e-3;   // damped least squares (m, rad) near singularities
+  double pose_hold_gain_per_s = 10.0;    // drift correction toward the integrated command
+  double pose_hold_max_error_m = 0.003;  // the correction saturates here (no wind-up)
+  double pose_hold_max_error_rad = 0.03;
+  double max_qddot_radps2 = 50.0;        // clamp on the differentiated qdot_d
+};
+
+class OperationalSpaceController {
+ public:
+  // `gravity_world` in m/s^2; the arm's base must be fixed.
+  OperationalSpaceController(const HandArmRig& rig, const btVector3& gravity_world, const OscParams& params = {});
+  ~OperationalSpaceController();
+  OperationalSpaceController(const OperationalSpaceController&) = delete;
+  OperationalSpaceController& operator=(const OperationalSpaceController&) = delete;
+
+  // Starts holding the current pose (from joint positions `q`, rad); clears the command.
+  void reset(const std::vector<double>& q);
+  // The commanded control-frame twist; Palm: components in the palm frame.
+  void setHandTwist(const Twist& twist, TwistFrame frame);
+  // Extra null-space joint velocity request (rad/s per arm joint) on top of grad H; optional.
+  void setNullspaceVelocity(const std::vector<double>& qdot);
+  // One control cycle of `dt_s` from measured q (rad) and qdot (rad/s): joint torques (N m),
+  // clamped to the rig's limits.
+  const std::vector<double>& update(const std::vector<double>& q, const std::vector<double>& qdot, double dt_s);
+  // Adds the last computed torques to the multibody (as link torque pairs), for one step.
+  void applyTorques() const;
+
+  // Control frame pose in the world for joint positions q (KDL forward kinematics).
+  btTransform controlFramePose(const std::vector<double>& q) const;
+  // Dynamics of the current model (for tests and diagnostics): M (row-major n x n), C qdot, g.
+  void dynamics(const std::vector<double>& q, const std::vector<double>& qdot, std::vector<double>& mass_row_major,
+                std::vector<double>& coriolis, std::vector<double>& gravity) const;
+  // Refreshes the lumped hand inertia from the current finger configuration.
+  void refreshPayload();
+  int dof() const;
+  const std::vector<double>& lastDesiredVelocity() const { return qdot_d_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  std::vector<double> tau_, qdot_d_;
+};
+
+}  // namespace grasplab

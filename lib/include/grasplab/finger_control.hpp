@@ -1,0 +1,83 @@
+// Position control of the BH8-280's fingers along waypoints (paper Section IV-B): per-finger
+// inner-joint targets reached at a limited speed with a limited torque, the outer link coupled at
+// a fixed ratio until the TorqueSwitch breaks away (the inner link then holds while the outer
+// keeps closing; it re-engages on opening), spread control, and per-finger "reached" and "stuck"
+// flags. Joint motors are Bullet velocity motors with a torque ceiling, as the hand's own servo
+// loops are velocity loops with current limits.
+#pragma once
+
+#include <vector>
+
+#include "grasplab/rig.hpp"
+
+class btMultiBodyJointMotor;
+
+namespace grasplab {
+
+struct FingerControlParams {
+  double closing_speed_radps = 2.44;   // inner joint: fully open to closed (140 deg) in 1.0 s
+  double spread_speed_radps = 6.28;    // spread: 180 deg in 0.5 s
+  double position_gain_per_s = 25.0;   // velocity command = gain x position error, then limited
+  double max_acceleration_radps2 = 60.0;  // velocity commands ramp (no step changes: a step would
+                                          // jerk the distal link and spike the strain gauge)
+  double reached_tolerance_rad = 0.02;
+  double stuck_time_s = 0.15;          // no progress for this long while not reached: stuck
+  double stuck_progress_rad = 0.004;   // progress below this counts as none
+  double breakaway_torque_nm = 0.6;    // TorqueSwitch: inner-joint torque that decouples (EST)
+  double hold_torque_nm = 5.0;         // non-backdrivable worm drive: holding torque after breakaway
+  double reengage_tolerance_rad = 0.01;
+};
+
+class FingerController {
+ public:
+  FingerController(const HandArmRig& rig, const FingerControlParams& params = {});
+  ~FingerController();
+  FingerController(const FingerController&) = delete;
+  FingerController& operator=(const FingerController&) = delete;
+
+  int fingerCount() const { return static_cast<int>(fingers_.size()); }
+  // Inner-joint target (rad) of one finger; the outer link follows the coupling.
+  void setTarget(int finger, double inner_rad);
+  void setTargets(const std::vector<double>& inner_rad);
+  void setSpreadTarget(double rad);
+  // Torque ceiling of a finger's inner joint (N m); default the rig's limit.
+  void setTorqueLimit(int finger, double torque_nm);
+  // One control cycle: motor commands for the next physics steps.
+  void update(double dt_s);
+
+  double innerPosition(int finger) const;   // rad (true joint state: the hand's own encoders)
+  double outerPosition(int finger) const;   // rad
+  double spreadPosition() const;
+  double innerTorque(int finger) const;     // N m applied by the inner motor in the last step
+  double target(int finger) const { return fingers_.at(static_cast<std::size_t>(finger)).target; }
+  bool reached(int finger) const { return fingers_.at(static_cast<std::size_t>(finger)).reached; }
+  bool stuck(int finger) const { return fingers_.at(static_cast<std::size_t>(finger)).stuck; }
+  bool brokenAway(int finger) const { return fingers_.at(static_cast<std::size_t>(finger)).broken_away; }
+  bool allReached() const;
+  bool spreadReached() const;
+
+ private:
+  struct Finger {
+    FingerRig rig;
+    btMultiBodyJointMotor* inner_motor = nullptr;
+    btMultiBodyJointMotor* outer_motor = nullptr;
+    double coupling_max_impulse = 0.0;
+    double target = 0.0;
+    double torque_limit_nm = 0.0;
+    bool reached = true, stuck = false, broken_away = false, reengaging = false;
+    double progress_q = 0.0, progress_timer = 0.0;
+    double inner_velocity = 0.0, outer_velocity = 0.0;  // last commanded, rad/s
+  };
+  double ramp(double& current, double desired, double dt_s) const;
+  void setCoupled(Finger& f, bool coupled);
+  HandArmRig rig_;
+  FingerControlParams params_;
+  double physics_dt_ = 0.001;
+  std::vector<Finger> fingers_;
+  btMultiBodyJointMotor* spread_motor_ = nullptr;
+  double spread_target_ = 0.0;
+  double spread_velocity_ = 0.0;
+  std::vector<btMultiBodyJointMotor*> owned_;
+};
+
+}  // namespace grasplab

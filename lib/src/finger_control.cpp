@@ -1,0 +1,175 @@
+#include "grasplab/finger_control.hpp"
+
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace grasplab {
+
+FingerController::FingerController(const HandArmRig& rig, const FingerControlParams& params)
+    : rig_(rig), params_(params) {
+  if (!rig.world || !rig.multibody) throw std::invalid_argument("FingerController: the rig needs a world and a multibody");
+  physics_dt_ = rig.world->getSolverInfo().m_timeStep;
+  auto motor = [&](int link, double max_torque) {
+    auto* m = new btMultiBodyJointMotor(rig.multibody, link, 0.0, max_torque * physics_dt_);
+    m->finalizeMultiDof();  // allocates the impulse storage, so torques can be read before a step
+    rig.world->addMultiBodyConstraint(m);
+    owned_.push_back(m);
+    return m;
+  };
+  for (const FingerRig& fr : rig.fingers) {
+    Finger f;
+    f.rig = fr;
+    f.torque_limit_nm = rig.finger_torque_limit_nm;
+    f.inner_motor = motor(fr.inner_link, f.torque_limit_nm);
+    f.outer_motor = motor(fr.outer_link, 0.0);  // idle while coupled
+    f.coupling_max_impulse = fr.coupling ? fr.coupling->getMaxAppliedImpulse() : 0.0;
+    f.target = rig.multibody->getJointPos(fr.inner_link);
+    f.progress_q = f.target;
+    fingers_.push_back(f);
+  }
+  if (rig.spread_link >= 0) {
+    spread_motor_ = motor(rig.spread_link, rig.spread_torque_limit_nm);
+    spread_target_ = rig.multibody->getJointPos(rig.spread_link);
+  }
+}
+
+FingerController::~FingerController() {
+  for (Finger& f : fingers_) setCoupled(f, true);
+  for (btMultiBodyJointMotor* m : owned_) {
+    rig_.world->removeMultiBodyConstraint(m);
+    delete m;
+  }
+}
+
+void FingerController::setCoupled(Finger& f, bool coupled) {
+  if (f.rig.coupling) f.rig.coupling->setMaxAppliedImpulse(coupled ? f.coupling_max_impulse : 0.0);
+  f.outer_motor->setMaxAppliedImpulse(coupled ? 0.0 : f.torque_limit_nm * physics_dt_);
+}
+
+void FingerController::setTarget(int finger, double inner_rad) {
+  Finger& f = fingers_.at(static_cast<std::size_t>(finger));
+  if (std::fabs(inner_rad - f.target) > 1e-12) {
+    f.target = inner_rad;
+    f.reached = false;
+    f.stuck = false;
+    f.progress_timer = 0.0;
+    f.progress_q = innerPosition(finger);
+  }
+}
+
+void FingerController::setTargets(const std::vector<double>& inner_rad) {
+  if (inner_rad.size() != fingers_.size()) throw std::invalid_argument("FingerController::setTargets: one target per finger");
+  for (std::size_t i = 0; i < inner_rad.size(); ++i) setTarget(static_cast<int>(i), inner_rad[i]);
+}
+
+void FingerController::setSpreadTarget(double rad) { spread_target_ = rad; }
+
+void FingerController::setTorqueLimit(int finger, double torque_nm) {
+  Finger& f = fingers_.at(static_cast<std::size_t>(finger));
+  f.torque_limit_nm = torque_nm;
+  if (!f.broken_away) f.inner_motor->setMaxAppliedImpulse(torque_nm * physics_dt_);
+}
+
+double FingerController::innerPosition(int finger) const {
+  return rig_.multibody->getJointPos(fingers_.at(static_cast<std::size_t>(finger)).rig.inner_link);
+}
+double FingerController::outerPosition(int finger) const {
+  return rig_.multibody->getJointPos(fingers_.at(static_cast<std::size_t>(finger)).rig.outer_link);
+}
+double FingerController::spreadPosition() const {
+  return rig_.spread_link >= 0 ? rig_.multibody->getJointPos(rig_.spread_link) : 0.0;
+}
+double FingerController::innerTorque(int finger) const {
+  return fingers_.at(static_cast<std::size_t>(finger)).inner_motor->getAppliedImpulse(0) / physics_dt_;
+}
+
+bool FingerController::allReached() const {
+  return std::all_of(fingers_.begin(), fingers_.end(), [](const Finger& f) { return f.reached; });
+}
+
+bool FingerController::spreadReached() const {
+  return rig_.spread_link < 0 || std::fabs(spreadPosition() - spread_target_) < params_.reached_tolerance_rad;
+}
+
+// Velocity toward a position target: proportional near it, never faster than the speed limit or
+// than allows stopping at the target under the acceleration limit.
+static double approachVelocity(double error, double gain, double speed, double acceleration) {
+  const double magnitude = std::min({gain * std::fabs(error), speed, std::sqrt(2.0 * acceleration * std::fabs(error))});
+  return error < 0 ? -magnitude : magnitude;
+}
+
+double FingerController::ramp(double& current, double desired, double dt_s) const {
+  const double step = params_.max_acceleration_radps2 * dt_s;
+  current += std::clamp(desired - current, -step, step);
+  return current;
+}
+
+void FingerController::update(double dt_s) {
+  const double gain = params_.position_gain_per_s;
+  for (std::size_t i = 0; i < fingers_.size(); ++i) {
+    Finger& f = fingers_[i];
+    const double q = innerPosition(static_cast<int>(i));
+    const double qo = outerPosition(static_cast<int>(i));
+    const bool opening = f.target < q - params_.reached_tolerance_rad;
+    if (!f.broken_away && !opening && f.rig.coupling &&
+        std::fabs(innerTorque(static_cast<int>(i))) >= params_.breakaway_torque_nm && f.target > q) {
+      // TorqueSwitch: the inner link locks, the outer link is driven on its own.
+      f.broken_away = true;
+      setCoupled(f, false);
+      f.inner_motor->setMaxAppliedImpulse(params_.hold_torque_nm * physics_dt_);
+    }
+    if (f.broken_away && opening && !f.reengaging) f.reengaging = true;
+    if (f.broken_away) {
+      f.inner_motor->setVelocityTarget(0.0);
+      f.inner_velocity = 0.0;
+      if (f.reengaging) {
+        // Bring the outer link back onto the coupling line, then re-engage.
+        const double coupled_qo = f.rig.coupling_ratio * q;
+        f.outer_motor->setVelocityTarget(ramp(
+            f.outer_velocity, approachVelocity(coupled_qo - qo, gain, params_.closing_speed_radps, params_.max_acceleration_radps2), dt_s));
+        if (std::fabs(qo - coupled_qo) < params_.reengage_tolerance_rad) {
+          f.broken_away = false;
+          f.reengaging = false;
+          setCoupled(f, true);
+          f.inner_motor->setMaxAppliedImpulse(f.torque_limit_nm * physics_dt_);
+        }
+      } else {
+        f.outer_motor->setVelocityTarget(ramp(f.outer_velocity, params_.closing_speed_radps, dt_s));
+      }
+    }
+    if (!f.broken_away) {
+      f.inner_motor->setVelocityTarget(ramp(
+          f.inner_velocity, approachVelocity(f.target - q, gain, params_.closing_speed_radps, params_.max_acceleration_radps2), dt_s));
+      f.outer_velocity = 0.0;
+    }
+    // Flags.
+    f.reached = !f.broken_away && std::fabs(f.target - q) < params_.reached_tolerance_rad;
+    if (f.reached) {
+      f.stuck = false;
+      f.progress_timer = 0.0;
+      f.progress_q = q;
+    } else {
+      const double progress = f.broken_away ? std::fabs(qo - f.progress_q) : std::fabs(q - f.progress_q);
+      if (progress > params_.stuck_progress_rad) {
+        f.progress_q = f.broken_away ? qo : q;
+        f.progress_timer = 0.0;
+        f.stuck = false;
+      } else {
+        f.progress_timer += dt_s;
+        if (f.progress_timer >= params_.stuck_time_s) f.stuck = true;
+      }
+    }
+  }
+  if (spread_motor_) {
+    const double q = spreadPosition();
+    spread_motor_->setVelocityTarget(ramp(
+        spread_velocity_, approachVelocity(spread_target_ - q, gain, params_.spread_speed_radps, params_.max_acceleration_radps2), dt_s));
+  }
+}
+
+}  // namespace grasplab

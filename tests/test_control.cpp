@@ -1,0 +1,563 @@
+// Sensors and low-level control on the WAM + BH8-280: wrist force/torque, strain gauges,
+// operational-space control, finger position control, landing control geometry, and agreement of
+// the KDL and Bullet dynamics.
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+
+#include "grasplab/arm_control.hpp"
+#include "grasplab/finger_control.hpp"
+#include "grasplab/hand_kinematics.hpp"
+#include "grasplab/random.hpp"
+#include "grasplab/scene.hpp"
+#include "grasplab/sensors.hpp"
+#include "grasplab/world.hpp"
+#include "test_support.hpp"
+
+namespace grasplab {
+namespace {
+
+// Palm at about (0.56, 0, 0.24) m, pointing straight down (found by a search over j2, j4, j6).
+const std::vector<double> kPalmDown{0, 0.85, 0, 2.05, 0, 0.241593, 0};
+const double kControlDt = 0.002;  // 500 Hz
+
+double handMass(const RobotModel& m) {
+  double mass = 0.0;
+  const int hand = m.findLink("bh_base");
+  for (std::size_t l = static_cast<std::size_t>(hand); l < m.links.size(); ++l) mass += m.links[l].inertial.mass_kg;
+  return mass;
+}
+
+struct ArmScene {
+  std::unique_ptr<World> world;
+  Body* arm = nullptr;
+  Body* table = nullptr;
+  HandArmRig rig;
+  std::unique_ptr<OperationalSpaceController> osc;
+  std::unique_ptr<FingerController> fingers;
+  std::unique_ptr<JointEncoders> encoders;
+
+  // Runs `seconds` of control at 500 Hz over 1 kHz physics; `each` is called every control cycle.
+  template <typename F>
+  void run(double seconds, F each) {
+    const int cycles = static_cast<int>(std::lround(seconds / kControlDt));
+    const int steps_per_cycle = static_cast<int>(std::lround(kControlDt / world->settings().time_step_s));
+    for (int c = 0; c < cycles; ++c) {
+      osc->update(encoders->positions(), encoders->velocities(), kControlDt);
+      if (fingers) fingers->update(kControlDt);
+      each(c);
+      for (int s = 0; s < steps_per_cycle; ++s) {
+        osc->applyTorques();
+        world->step();
+      }
+    }
+  }
+  void run(double seconds) {
+    run(seconds, [](int) {});
+  }
+};
+
+ArmScene armScene(bool with_table, const OscParams& params = {}, bool finger_control = true) {
+  ArmScene s;
+  s.world = std::make_unique<World>(PhysicsSettings{}, test::options().materials);
+  if (with_table) {
+    const btTransform top(btQuaternion::getIdentity(), btVector3(0.6, 0.0, 0.10));
+    s.table = &s.world->addBody(test::load("scenes/table.urdf"), top, BodyOptions{"table", true, false});
+  }
+  s.arm = &s.world->addBody(test::load("robots/wam7_bh280.urdf"), btTransform::getIdentity(), BodyOptions{"arm", true, true});
+  for (std::size_t k = 0; k < kPalmDown.size(); ++k) s.arm->resetJointPosition("wam_j" + std::to_string(k + 1), kPalmDown[k]);
+  s.rig = makeRig(*s.world, *s.arm);
+  s.encoders = std::make_unique<JointEncoders>(*s.rig.multibody, s.rig.arm_links);
+  s.osc = std::make_unique<OperationalSpaceController>(s.rig, btVector3(0, 0, -9.81), params);
+  if (finger_control) s.fingers = std::make_unique<FingerController>(s.rig);
+  return s;
+}
+
+btVector3 sensorFrameVector(const ArmScene& s, const btVector3& world_vector) {
+  const btTransform sensor = s.rig.multibody->getLink(s.rig.wrist_sensor_link).m_cachedWorldTransform * s.rig.sensor_in_link;
+  return sensor.getBasis().transpose() * world_vector;
+}
+
+ForceTorqueSensorParams noiseless() {
+  ForceTorqueSensorParams p;
+  p.noise = false;
+  p.force_resolution_n = btVector3(0, 0, 0);
+  p.torque_resolution_nm = btVector3(0, 0, 0);
+  return p;
+}
+
+TEST(WristForceTorque, StaticPayloadReadsTheHandWeightUnderComputedTorqueControl) {
+  ArmScene s = armScene(false);
+  WristForceTorqueSensor ft(s.rig, noiseless(), 1);
+  s.run(1.0);
+  btVector3 mean(0, 0, 0);
+  int n = 0;
+  s.run(0.5, [&](int) {
+    mean += ft.read(kControlDt).force;
+    ++n;
+  });
+  mean /= n;
+  const double weight = handMass(s.arm->model()) * 9.81;
+  const btVector3 expected = sensorFrameVector(s, btVector3(0, 0, weight));  // the arm holds the hand up
+  EXPECT_LT((mean - expected).length(), 0.01 * weight) << "read (" << mean.x() << ", " << mean.y() << ", " << mean.z()
+                                                      << ") N, expected (" << expected.x() << ", " << expected.y() << ", "
+                                                      << expected.z() << ") N";
+}
+
+TEST(WristForceTorque, StaticPayloadIsRightWithJointMotorsToo) {
+  // The arm held by Bullet velocity motors instead of torques: the reading must not depend on the
+  // arm's control mode.
+  ArmScene s = armScene(false, {}, true);
+  std::vector<std::unique_ptr<btMultiBodyJointMotor>> motors;
+  for (int link : s.rig.arm_links) {
+    motors.push_back(std::make_unique<btMultiBodyJointMotor>(s.rig.multibody, link, 0.0, 200.0 * 0.001));
+    s.world->bullet().addMultiBodyConstraint(motors.back().get());
+  }
+  WristForceTorqueSensor ft(s.rig, noiseless(), 1);
+  for (int i = 0; i < 1000; ++i) {
+    s.fingers->update(0.001);
+    s.world->step();
+  }
+  const btVector3 f = ft.read(0.001).force;
+  const double weight = handMass(s.arm->model()) * 9.81;
+  const btVector3 expected = sensorFrameVector(s, btVector3(0, 0, weight));
+  EXPECT_LT((f - expected).length(), 0.01 * weight);
+  for (auto& m : motors) s.world->bullet().removeMultiBodyConstraint(m.get());
+}
+
+TEST(WristForceTorque, ExternalFingertipForceShowsUpWithTheRightSignAndSize) {
+  OscParams stiff;  // hold the pose against the push (no saturation), so the hand is static
+  stiff.pose_hold_max_error_m = 0.1;
+  stiff.pose_hold_max_error_rad = 1.0;
+  ArmScene s = armScene(false, stiff);
+  WristForceTorqueSensor ft(s.rig, noiseless(), 1);
+  s.run(1.0);
+  // Push F3's fingertip sideways with 3 N at the tip centre, every physics step. In equilibrium
+  // the arm's wrench on the hand balances the hand's weight and the push:
+  //   f = -(m g_vec + F),  tau_o = -(c - o) x m g_vec - (tip - o) x F   (about the sensor origin o)
+  const btVector3 push(3.0, 0.0, 0.0);
+  const btVector3 g(0, 0, -9.81);
+  btMultiBody& mb = *s.rig.multibody;
+  const FingerRig& f3 = s.rig.fingers[2];
+  const int hand_first = s.rig.tip_link;
+  Wrench got, expected;
+  int n = 0;
+  for (int c = 0; c < 750; ++c) {
+    s.osc->update(s.encoders->positions(), s.encoders->velocities(), kControlDt);
+    s.fingers->update(kControlDt);
+    btVector3 tip(0, 0, 0);
+    for (int k = 0; k < 2; ++k) {
+      btAlignedObjectArray<btQuaternion> q;
+      btAlignedObjectArray<btVector3> m;
+      mb.forwardKinematics(q, m);
+      const btTransform outer = mb.getLink(f3.outer_link).m_cachedWorldTransform;
+      tip = outer * f3.tip_in_outer;
+      mb.addLinkForce(f3.outer_link, push);
+      mb.addLinkTorque(f3.outer_link, (tip - outer.getOrigin()).cross(push));
+      s.osc->applyTorques();
+      s.world->step();
+    }
+    if (c < 500) continue;  // settle for 1 s
+    const Wrench w = ft.read(kControlDt);
+    got.force += w.force;
+    got.torque += w.torque;
+    // Expectation from the current (ground-truth) state.
+    double mass = 0.0;
+    btVector3 com(0, 0, 0);
+    for (int l = hand_first; l < mb.getNumLinks(); ++l) {
+      mass += mb.getLink(l).m_mass;
+      com += mb.getLink(l).m_mass * mb.getLink(l).m_cachedWorldTransform.getOrigin();
+    }
+    com /= mass;
+    const btTransform sensor = mb.getLink(s.rig.wrist_sensor_link).m_cachedWorldTransform * s.rig.sensor_in_link;
+    const btMatrix3x3 to_sensor = sensor.getBasis().transpose();
+    const btVector3 o = sensor.getOrigin();
+    expected.force += to_sensor * (-(mass * g + push));
+    expected.torque += to_sensor * (-(com - o).cross(mass * g) - (tip - o).cross(push));
+    ++n;
+  }
+  got.force /= n;
+  got.torque /= n;
+  expected.force /= n;
+  expected.torque /= n;
+  EXPECT_LT((got.force - expected.force).length(), 0.02 * push.length())
+      << "read (" << got.force.x() << ", " << got.force.y() << ", " << got.force.z() << ") N, expected (" << expected.force.x()
+      << ", " << expected.force.y() << ", " << expected.force.z() << ") N";
+  const double lever_torque = 0.15 * push.length();  // about |tip - o| x |F|
+  EXPECT_LT((got.torque - expected.torque).length(), 0.02 * lever_torque)
+      << "read (" << got.torque.x() << ", " << got.torque.y() << ", " << got.torque.z() << ") N m, expected ("
+      << expected.torque.x() << ", " << expected.torque.y() << ", " << expected.torque.z() << ") N m";
+}
+
+TEST(SensorNoise, StatisticsMatchTheSpecificationAndAreReproducible) {
+  ArmScene s = armScene(false, {}, false);
+  ForceTorqueSensorParams p;
+  p.force_range_n = btVector3(1e3, 1e3, 1e3);  // keep the static reading away from saturation
+  WristForceTorqueSensor a(s.rig, p, 42);
+  const int n = 10000;
+  std::vector<Wrench> samples;
+  for (int i = 0; i < n; ++i) samples.push_back(a.read(kControlDt));
+  for (int k = 0; k < 3; ++k) {
+    double mean = 0, sq = 0;
+    for (const Wrench& w : samples) mean += w.force[k];
+    mean /= n;
+    for (const Wrench& w : samples) sq += (w.force[k] - mean) * (w.force[k] - mean);
+    const double sd = std::sqrt(sq / (n - 1));
+    EXPECT_NEAR(sd, p.force_noise_n[k], 0.1 * p.force_noise_n[k]) << "force axis " << k;
+    double tmean = 0, tsq = 0;
+    for (const Wrench& w : samples) tmean += w.torque[k];
+    tmean /= n;
+    for (const Wrench& w : samples) tsq += (w.torque[k] - tmean) * (w.torque[k] - tmean);
+    EXPECT_NEAR(std::sqrt(tsq / (n - 1)), p.torque_noise_nm[k], 0.1 * p.torque_noise_nm[k]) << "torque axis " << k;
+  }
+  // Same seed: the same sequence; another seed: another.
+  ArmScene s2 = armScene(false, {}, false);
+  WristForceTorqueSensor b(s2.rig, p, 42);
+  ArmScene s3 = armScene(false, {}, false);
+  WristForceTorqueSensor c(s3.rig, p, 43);
+  int same = 0, differ = 0;
+  for (int i = 0; i < 100; ++i) {
+    const Wrench wb = b.read(kControlDt), wc = c.read(kControlDt);
+    same += (wb.force == samples[static_cast<std::size_t>(i)].force) ? 1 : 0;
+    differ += (wc.force != samples[static_cast<std::size_t>(i)].force) ? 1 : 0;
+  }
+  EXPECT_EQ(same, 100);
+  EXPECT_GT(differ, 90);
+
+  StrainGaugeParams sp;
+  sp.drift_counts_per_sqrt_s = 0.0;
+  StrainGauges g(s.rig, sp, 42);
+  std::vector<std::vector<int>> counts;
+  for (int i = 0; i < n; ++i) counts.push_back(g.read(kControlDt));
+  for (int f = 0; f < 3; ++f) {
+    double mean = 0, sq = 0;
+    for (const auto& c : counts) mean += c[static_cast<std::size_t>(f)];
+    mean /= n;
+    for (const auto& c : counts) sq += (c[static_cast<std::size_t>(f)] - mean) * (c[static_cast<std::size_t>(f)] - mean);
+    EXPECT_NEAR(std::sqrt(sq / (n - 1)), sp.noise_counts, 0.1 * sp.noise_counts) << "finger " << f + 1;
+  }
+}
+
+TEST(RandomStream, NormalSamplerMomentsAndIndependentStreams) {
+  RandomStream r(7);
+  const int n = 200000;
+  double sum = 0, sq = 0;
+  for (int i = 0; i < n; ++i) {
+    const double x = r.normal();
+    sum += x;
+    sq += x * x;
+  }
+  EXPECT_NEAR(sum / n, 0.0, 0.01);
+  EXPECT_NEAR(sq / n, 1.0, 0.01);
+  EXPECT_NE(deriveSeed(1, "wrist_ft"), deriveSeed(1, "strain_gauges"));
+  EXPECT_NE(deriveSeed(1, std::uint64_t{0}), deriveSeed(1, std::uint64_t{1}));
+  EXPECT_EQ(deriveSeed(99, "x"), deriveSeed(99, "x"));
+}
+
+TEST(OperationalSpace, TracksAPalmNormalVelocityAndStrainDetectsTheTable) {
+  ArmScene s = armScene(true);
+  StrainGauges gauges(s.rig, StrainGaugeParams{}, 5);
+  s.run(0.3);
+  gauges.read(kControlDt);
+  gauges.recordReference();
+  const double speed = 0.05;
+  s.osc->setHandTwist(Twist{btVector3(0, 0, speed), btVector3(0, 0, 0)}, TwistFrame::Palm);
+  std::vector<double> z;
+  std::array<double, 3> touch_time{-1, -1, -1};
+  std::array<double, 3> table_force{0, 0, 0};  // ground truth at the end, N
+  s.run(2.0, [&](int c) {
+    z.push_back(s.osc->controlFramePose(s.encoders->positions()).getOrigin().z());
+    gauges.read(kControlDt);
+    for (int f = 0; f < 3; ++f)
+      if (touch_time[static_cast<std::size_t>(f)] < 0 && gauges.contact(f)) touch_time[static_cast<std::size_t>(f)] = c * kControlDt;
+  });
+  for (const ContactPoint& c : s.world->contacts())
+    for (int f = 0; f < 3; ++f)
+      if (c.body_b == s.arm->index() && Body::bulletLink(c.link_b) == s.rig.fingers[static_cast<std::size_t>(f)].outer_link)
+        table_force[static_cast<std::size_t>(f)] += c.normal_force_n;
+      else if (c.body_a == s.arm->index() && Body::bulletLink(c.link_a) == s.rig.fingers[static_cast<std::size_t>(f)].outer_link)
+        table_force[static_cast<std::size_t>(f)] += c.normal_force_n;
+  // Steady state between 0.3 s and 0.6 s (before the fingertips, 4 cm above the table, touch).
+  const double measured = (z[150] - z[300]) / (150 * kControlDt);
+  EXPECT_NEAR(measured, speed, 0.05 * speed) << "palm speed along its normal; z at 0, 0.3, 0.6 s and end: " << z[0] << ", " << z[150]
+                                              << ", " << z[300] << ", " << z.back();
+  // Every fingertip pressed on the table with more than 2 N crosses the strain threshold; none
+  // before the fingers reach the table (0.5 s at 5 cm/s for 4 cm minus the tip radius).
+  int pressed = 0;
+  for (int f = 0; f < 3; ++f) {
+    const std::size_t i = static_cast<std::size_t>(f);
+    if (touch_time[i] >= 0) {
+      EXPECT_GT(touch_time[i], 0.5) << "finger " << f + 1 << " reported contact in the air";
+    }
+    if (table_force[i] > 2.0) {
+      ++pressed;
+      EXPECT_GE(touch_time[i], 0.0) << "finger " << f + 1 << " pressed with " << table_force[i] << " N but no contact";
+    }
+  }
+  EXPECT_GE(pressed, 2) << "table forces " << table_force[0] << ", " << table_force[1] << ", " << table_force[2] << " N";
+}
+
+TEST(OperationalSpace, GravityCompensationWithZeroCommandHoldsTheHand) {
+  OscParams p;
+  p.pose_hold_gain_per_s = 0.0;  // pure gravity compensation and velocity damping
+  ArmScene s = armScene(false, p);
+  const btVector3 start = s.osc->controlFramePose(s.encoders->positions()).getOrigin();
+  double worst = 0.0;
+  s.run(10.0, [&](int) {
+    worst = std::max(worst, (s.osc->controlFramePose(s.encoders->positions()).getOrigin() - start).length());
+  });
+  EXPECT_LT(worst, 1e-3) << "the hand drifted " << worst * 1e3 << " mm";
+}
+
+TEST(OperationalSpace, NullspaceMotionMovesTheJointsNotTheHand) {
+  OscParams p;
+  p.nullspace_gain = 0.0;
+  ArmScene s = armScene(false, p);
+  const std::vector<double> q0 = s.encoders->positions();
+  const btVector3 start = s.osc->controlFramePose(q0).getOrigin();
+  // Ask joint 3 (upper-arm roll) to turn; the projector keeps it in the null space.
+  std::vector<double> request(7, 0.0);
+  request[2] = 0.3;
+  s.osc->setNullspaceVelocity(request);
+  double worst = 0.0;
+  s.run(3.0, [&](int) {
+    worst = std::max(worst, (s.osc->controlFramePose(s.encoders->positions()).getOrigin() - start).length());
+  });
+  const std::vector<double> q1 = s.encoders->positions();
+  double moved = 0.0;
+  for (std::size_t i = 0; i < q0.size(); ++i) moved = std::max(moved, std::fabs(q1[i] - q0[i]));
+  EXPECT_GT(moved, 0.1) << "the joints should move in the null space";
+  EXPECT_LT(worst, 1e-3) << "the hand moved " << worst * 1e3 << " mm";
+}
+
+TEST(ArmDynamics, KdlTorquesReproduceTheCommandedAccelerationInBullet) {
+  const auto arm = test::load("robots/wam7.urdf");
+  World world(PhysicsSettings{}, test::options().materials);
+  Body& b = world.addBody(arm, btTransform::getIdentity(), BodyOptions{"arm", true, false});
+  RigNames names;
+  names.hand_link = "wam_link7";
+  names.control_frame = "wam_flange";
+  names.wrist_ft_joint.clear();
+  names.spread_joint.clear();
+  names.spread_follower_joint.clear();
+  names.inner_joints.clear();
+  names.outer_joints.clear();
+  names.tip_frames.clear();
+  HandArmRig rig = makeRig(world, b, names);
+  OperationalSpaceController osc(rig, btVector3(0, 0, -9.81));
+  RandomStream rng(3);
+  double worst = 0.0;
+  for (int trial = 0; trial < 20; ++trial) {
+    std::vector<double> q(7), qd(7), qdd(7);
+    for (int i = 0; i < 7; ++i) {
+      q[static_cast<std::size_t>(i)] = rng.uniform(rig.arm_lower_rad[static_cast<std::size_t>(i)] + 0.3, rig.arm_upper_rad[static_cast<std::size_t>(i)] - 0.3);
+      qd[static_cast<std::size_t>(i)] = rng.uniform(-0.5, 0.5);
+      qdd[static_cast<std::size_t>(i)] = rng.uniform(-2.0, 2.0);
+      b.resetJointPosition("wam_j" + std::to_string(i + 1), q[static_cast<std::size_t>(i)]);
+    }
+    for (int i = 0; i < 7; ++i) b.multibody().setJointVel(rig.arm_links[static_cast<std::size_t>(i)], qd[static_cast<std::size_t>(i)]);
+    std::vector<double> m, c, g;
+    osc.dynamics(q, qd, m, c, g);
+    for (int i = 0; i < 7; ++i) {
+      double tau = c[static_cast<std::size_t>(i)] + g[static_cast<std::size_t>(i)];
+      for (int k = 0; k < 7; ++k) tau += m[static_cast<std::size_t>(i * 7 + k)] * qdd[static_cast<std::size_t>(k)];
+      addJointTorqueAsLinkPair(b.multibody(), rig.arm_links[static_cast<std::size_t>(i)], tau);
+    }
+    world.step();
+    for (int i = 0; i < 7; ++i) {
+      const double got = (b.multibody().getJointVel(rig.arm_links[static_cast<std::size_t>(i)]) - qd[static_cast<std::size_t>(i)]) /
+                         world.settings().time_step_s;
+      worst = std::max(worst, std::fabs(got - qdd[static_cast<std::size_t>(i)]));
+    }
+  }
+  EXPECT_LT(worst, 1e-6) << "worst joint acceleration mismatch " << worst << " rad/s^2";
+}
+
+// ------------------------------------------------------------------------------------- fingers
+
+struct HandScene {
+  std::unique_ptr<World> world;
+  Body* hand = nullptr;
+  HandArmRig rig;
+  std::unique_ptr<FingerController> fingers;
+};
+
+HandScene handScene(const FingerControlParams& params = {}) {
+  HandScene s;
+  s.world = std::make_unique<World>(PhysicsSettings{}, test::options().materials);
+  s.hand = &s.world->addBody(test::load("robots/bh280.urdf"), btTransform::getIdentity(), BodyOptions{"hand", true, true});
+  RigNames names;
+  names.arm_joints.clear();
+  names.wrist_ft_joint.clear();  // a hand alone has no F/T sensor
+  s.rig = makeRig(*s.world, *s.hand, names);
+  s.fingers = std::make_unique<FingerController>(s.rig, params);
+  return s;
+}
+
+TEST(Fingers, ReachTheirWaypointsWithinTheSpeedLimit) {
+  HandScene s = handScene();
+  s.fingers->setTargets({1.0, 1.0, 1.0});  // at spread 0 the fingers interleave over the palm
+  double max_speed = 0.0;
+  double reached_at = -1.0;
+  for (int c = 0; c < 1000; ++c) {
+    s.fingers->update(0.002);
+    s.world->step(2);
+    for (int f = 0; f < 3; ++f) max_speed = std::max(max_speed, std::fabs(s.rig.multibody->getJointVel(s.rig.fingers[static_cast<std::size_t>(f)].inner_link)));
+    if (reached_at < 0 && s.fingers->allReached()) reached_at = (c + 1) * 0.002;
+  }
+  EXPECT_GT(reached_at, 0.0) << "fingers never reached 1 rad";
+  EXPECT_LT(reached_at, 1.0);
+  EXPECT_GE(reached_at, 1.0 / 2.44 * 0.95) << "faster than the speed limit";
+  EXPECT_LT(max_speed, 2.44 * 1.05);
+  for (int f = 0; f < 3; ++f) {
+    EXPECT_NEAR(s.fingers->innerPosition(f), 1.0, 0.02);
+    EXPECT_NEAR(s.fingers->outerPosition(f), 1.0 / 3.0, 0.01) << "outer coupled at 1/3";
+    EXPECT_FALSE(s.fingers->stuck(f));
+    EXPECT_FALSE(s.fingers->brokenAway(f));
+  }
+  // Open, then spread (flexed fingers at a wide spread would meet each other).
+  s.fingers->setTargets({0.0, 0.0, 0.0});
+  s.fingers->setSpreadTarget(1.2);
+  double max_spread_speed = 0.0;
+  for (int c = 0; c < 500; ++c) {
+    s.fingers->update(0.002);
+    s.world->step(2);
+    max_spread_speed = std::max(max_spread_speed, std::fabs(s.rig.multibody->getJointVel(s.rig.spread_link)));
+  }
+  EXPECT_TRUE(s.fingers->spreadReached()) << "spread at " << s.fingers->spreadPosition();
+  EXPECT_NEAR(s.hand->jointPosition(s.hand->model().findJoint("bh_finger2_spread_joint")), 1.2, 0.02) << "F2 mirrors F1";
+  EXPECT_LT(max_spread_speed, 6.28 * 1.05);
+}
+
+// A fixed post in F3's path, touching its inner link at about 0.75 rad of flexion.
+void addPost(HandScene& s) {
+  const std::string post = R"(<robot name="post"><link name="post"><collision>
+    <geometry><box size="0.04 0.01 0.01"/></geometry></collision></link></robot>)";
+  const double theta = 0.9, along = 0.045;
+  const btVector3 p(0.0, 0.05 - along * std::sin(theta), 0.0754 + along * std::cos(theta));
+  s.world->addBody(loadUrdfString(post, "post", ".", test::options()), btTransform(btQuaternion::getIdentity(), p),
+                   BodyOptions{"post", true, false});
+}
+
+TEST(Fingers, ABlockedFingerReportsStuck) {
+  FingerControlParams p;
+  p.breakaway_torque_nm = 1e9;  // no TorqueSwitch: the whole finger stops at the post
+  HandScene s = handScene(p);
+  addPost(s);
+  s.fingers->setTarget(2, 1.5);
+  for (int c = 0; c < 750; ++c) {
+    s.fingers->update(0.002);
+    s.world->step(2);
+  }
+  EXPECT_TRUE(s.fingers->stuck(2));
+  EXPECT_FALSE(s.fingers->reached(2));
+  EXPECT_LT(s.fingers->innerPosition(2), 1.0);
+}
+
+TEST(Fingers, TorqueSwitchBreaksAwayAtTheThresholdAndTheOuterLinkKeepsClosing) {
+  HandScene s = handScene();
+  addPost(s);
+  s.fingers->setTarget(2, 1.5);
+  double torque_before = 0.0, q_inner_at_break = -1.0, qo_at_break = 0.0;
+  for (int c = 0; c < 1000; ++c) {
+    // The torque the controller sees in this cycle (from the last physics step).
+    if (q_inner_at_break < 0) torque_before = std::max(torque_before, std::fabs(s.fingers->innerTorque(2)));
+    s.fingers->update(0.002);
+    if (q_inner_at_break < 0 && s.fingers->brokenAway(2)) {
+      q_inner_at_break = s.fingers->innerPosition(2);
+      qo_at_break = s.fingers->outerPosition(2);
+    }
+    s.world->step(2);
+  }
+  ASSERT_GT(q_inner_at_break, 0.0) << "the TorqueSwitch never broke away";
+  EXPECT_GE(torque_before, 0.6 * 0.99) << "broke away below the threshold";
+  EXPECT_NEAR(s.fingers->innerPosition(2), q_inner_at_break, 0.03) << "the inner link should hold";
+  EXPECT_GT(s.fingers->outerPosition(2), qo_at_break + 0.2) << "the outer link should keep closing";
+  // Opening re-engages the coupling.
+  s.fingers->setTarget(2, 0.2);
+  for (int c = 0; c < 1000; ++c) {
+    s.fingers->update(0.002);
+    s.world->step(2);
+  }
+  EXPECT_FALSE(s.fingers->brokenAway(2));
+  EXPECT_NEAR(s.fingers->innerPosition(2), 0.2, 0.03);
+  EXPECT_NEAR(s.fingers->outerPosition(2), 0.2 / 3.0, 0.02);
+}
+
+TEST(StrainGauges, AFreeFingerMovingInAirNeverCrossesTheThreshold) {
+  HandScene s = handScene();  // hand upright, fingers swinging between 0.2 and 1.0 rad
+  StrainGauges gauges(s.rig, StrainGaugeParams{}, 11);
+  gauges.read(0.002);
+  gauges.recordReference();
+  int crossings = 0;
+  for (int c = 0; c < 5000; ++c) {  // 10 s
+    const double phase = std::fmod(c * 0.002, 4.0);
+    const double target = phase < 2.0 ? 1.0 : 0.2;
+    s.fingers->setTargets({target, target, target});
+    s.fingers->update(0.002);
+    s.world->step(2);
+    gauges.read(0.002);
+    for (int f = 0; f < 3; ++f) crossings += gauges.contact(f) ? 1 : 0;
+  }
+  EXPECT_EQ(crossings, 0);
+}
+
+// ------------------------------------------------------------------------- landing geometry
+
+TEST(LandingControl, PointAndAxisMatchAnIndependentComputation) {
+  RandomStream rng(21);
+  const btVector3 n(0, 0, 1);
+  for (int trial = 0; trial < 200; ++trial) {
+    std::array<btVector3, 3> tips;
+    for (auto& t : tips) t = btVector3(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), 0.15 + rng.uniform(-0.03, 0.03));
+    for (int mask = 0; mask < 8; ++mask) {
+      const std::array<bool, 3> c{(mask & 1) != 0, (mask & 2) != 0, (mask & 4) != 0};
+      const LandingControl lc = landingControl(tips, c, n);
+      const int touching = c[0] + c[1] + c[2];
+      if (touching == 0 || touching == 3) {
+        EXPECT_FALSE(lc.rotate);
+        EXPECT_EQ(lc.landed, touching == 3);
+        continue;
+      }
+      ASSERT_TRUE(lc.rotate);
+      EXPECT_NEAR(lc.axis.length(), 1.0, 1e-12);
+      std::vector<int> on, off;
+      for (int f = 0; f < 3; ++f) (c[static_cast<std::size_t>(f)] ? on : off).push_back(f);
+      if (touching == 1) {
+        // Through the touching tip, parallel to the line through the other two.
+        EXPECT_LT((lc.point - tips[static_cast<std::size_t>(on[0])]).length(), 1e-12);
+        const btVector3 line = (tips[static_cast<std::size_t>(off[1])] - tips[static_cast<std::size_t>(off[0])]).normalized();
+        EXPECT_LT(lc.axis.cross(line).length(), 1e-9);
+      } else {
+        const btVector3 mid = 0.5 * (tips[static_cast<std::size_t>(on[0])] + tips[static_cast<std::size_t>(on[1])]);
+        EXPECT_LT((lc.point - mid).length(), 1e-12);
+        const btVector3 line = (tips[static_cast<std::size_t>(on[1])] - tips[static_cast<std::size_t>(on[0])]).normalized();
+        EXPECT_LT(lc.axis.cross(line).length(), 1e-9);
+        // Both touching tips lie on the axis: rotating about it leaves them in place.
+        for (int f : on) EXPECT_LT(lc.axis.cross(tips[static_cast<std::size_t>(f)] - lc.point).length(), 1e-9);
+      }
+      // A positive rotation brings every free fingertip toward the surface (along n).
+      for (int f : off) EXPECT_GT(lc.axis.cross(tips[static_cast<std::size_t>(f)] - lc.point).dot(n), 0.0);
+    }
+  }
+}
+
+TEST(LandingControl, TwistAboutAControlPointIsTheSameRigidMotion) {
+  RandomStream rng(8);
+  for (int trial = 0; trial < 100; ++trial) {
+    const Twist at_cp{btVector3(rng.normal(), rng.normal(), rng.normal()), btVector3(rng.normal(), rng.normal(), rng.normal())};
+    const btVector3 cp(rng.normal(), rng.normal(), rng.normal()), origin(rng.normal(), rng.normal(), rng.normal());
+    const Twist hand = twistAboutPoint(at_cp, cp, origin);
+    const btVector3 x(rng.normal(), rng.normal(), rng.normal());
+    const btVector3 v_from_cp = at_cp.linear + at_cp.angular.cross(x - cp);
+    const btVector3 v_from_hand = hand.linear + hand.angular.cross(x - origin);
+    EXPECT_LT((v_from_cp - v_from_hand).length(), 1e-12);
+  }
+}
+
+}  // namespace
+}  // namespace grasplab
