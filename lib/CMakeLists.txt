@@ -12,6 +12,7 @@ add_library(grasplab SHARED
   src/arm_control.cpp
   src/finger_control.cpp
   src/hand_kinematics.cpp
+  src/ground_truth.cpp
   src/sensors.cpp
   src/scene.cpp
   src/urdf_loader.cpp

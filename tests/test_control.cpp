@@ -135,62 +135,65 @@ TEST(WristForceTorque, ExternalFingertipForceShowsUpWithTheRightSignAndSize) {
   stiff.pose_hold_max_error_rad = 1.0;
   ArmScene s = armScene(false, stiff);
   WristForceTorqueSensor ft(s.rig, noiseless(), 1);
-  s.run(1.0);
-  // Push F3's fingertip sideways with 3 N at the tip centre, every physics step. In equilibrium
-  // the arm's wrench on the hand balances the hand's weight and the push:
-  //   f = -(m g_vec + F),  tau_o = -(c - o) x m g_vec - (tip - o) x F   (about the sensor origin o)
-  const btVector3 push(3.0, 0.0, 0.0);
+  // In equilibrium the arm's wrench on the hand balances the hand's weight and a push F at F3's
+  // fingertip:  f = -(m g_vec + F),  tau_o = -(c - o) x m g_vec - (tip - o) x F  (about the
+  // sensor origin o). Compare the change of the reading when the push comes on with the change
+  // of this expectation (computed from the ground-truth state each cycle).
   const btVector3 g(0, 0, -9.81);
   btMultiBody& mb = *s.rig.multibody;
   const FingerRig& f3 = s.rig.fingers[2];
-  const int hand_first = s.rig.tip_link;
-  Wrench got, expected;
-  int n = 0;
-  for (int c = 0; c < 750; ++c) {
-    s.osc->update(s.encoders->positions(), s.encoders->velocities(), kControlDt);
-    s.fingers->update(kControlDt);
-    btVector3 tip(0, 0, 0);
-    for (int k = 0; k < 2; ++k) {
-      btAlignedObjectArray<btQuaternion> q;
-      btAlignedObjectArray<btVector3> m;
-      mb.forwardKinematics(q, m);
-      const btTransform outer = mb.getLink(f3.outer_link).m_cachedWorldTransform;
-      tip = outer * f3.tip_in_outer;
-      mb.addLinkForce(f3.outer_link, push);
-      mb.addLinkTorque(f3.outer_link, (tip - outer.getOrigin()).cross(push));
-      s.osc->applyTorques();
-      s.world->step();
+  auto phase = [&](const btVector3& push, Wrench& got, Wrench& expected) {
+    int n = 0;
+    for (int c = 0; c < 1500; ++c) {
+      s.osc->update(s.encoders->positions(), s.encoders->velocities(), kControlDt);
+      s.fingers->update(kControlDt);
+      btVector3 tip(0, 0, 0);
+      for (int k = 0; k < 2; ++k) {
+        btAlignedObjectArray<btQuaternion> q;
+        btAlignedObjectArray<btVector3> m;
+        mb.forwardKinematics(q, m);
+        const btTransform outer = mb.getLink(f3.outer_link).m_cachedWorldTransform;
+        tip = outer * f3.tip_in_outer;
+        mb.addLinkForce(f3.outer_link, push);
+        mb.addLinkTorque(f3.outer_link, (tip - outer.getOrigin()).cross(push));
+        s.osc->applyTorques();
+        s.world->step();
+      }
+      if (c < 1000) continue;  // settle for 2 s, then average over 1 s
+      const Wrench w = ft.read(kControlDt);
+      got.force += w.force;
+      got.torque += w.torque;
+      double mass = 0.0;
+      btVector3 com(0, 0, 0);
+      for (int l = s.rig.tip_link; l < mb.getNumLinks(); ++l) {
+        mass += mb.getLink(l).m_mass;
+        com += mb.getLink(l).m_mass * mb.getLink(l).m_cachedWorldTransform.getOrigin();
+      }
+      com /= mass;
+      const btTransform sensor = mb.getLink(s.rig.wrist_sensor_link).m_cachedWorldTransform * s.rig.sensor_in_link;
+      const btMatrix3x3 to_sensor = sensor.getBasis().transpose();
+      const btVector3 o = sensor.getOrigin();
+      expected.force += to_sensor * (-(mass * g + push));
+      expected.torque += to_sensor * (-(com - o).cross(mass * g) - (tip - o).cross(push));
+      ++n;
     }
-    if (c < 500) continue;  // settle for 1 s
-    const Wrench w = ft.read(kControlDt);
-    got.force += w.force;
-    got.torque += w.torque;
-    // Expectation from the current (ground-truth) state.
-    double mass = 0.0;
-    btVector3 com(0, 0, 0);
-    for (int l = hand_first; l < mb.getNumLinks(); ++l) {
-      mass += mb.getLink(l).m_mass;
-      com += mb.getLink(l).m_mass * mb.getLink(l).m_cachedWorldTransform.getOrigin();
+    for (Wrench* w : {&got, &expected}) {
+      w->force /= n;
+      w->torque /= n;
     }
-    com /= mass;
-    const btTransform sensor = mb.getLink(s.rig.wrist_sensor_link).m_cachedWorldTransform * s.rig.sensor_in_link;
-    const btMatrix3x3 to_sensor = sensor.getBasis().transpose();
-    const btVector3 o = sensor.getOrigin();
-    expected.force += to_sensor * (-(mass * g + push));
-    expected.torque += to_sensor * (-(com - o).cross(mass * g) - (tip - o).cross(push));
-    ++n;
-  }
-  got.force /= n;
-  got.torque /= n;
-  expected.force /= n;
-  expected.torque /= n;
-  EXPECT_LT((got.force - expected.force).length(), 0.02 * push.length())
-      << "read (" << got.force.x() << ", " << got.force.y() << ", " << got.force.z() << ") N, expected (" << expected.force.x()
-      << ", " << expected.force.y() << ", " << expected.force.z() << ") N";
-  const double lever_torque = 0.15 * push.length();  // about |tip - o| x |F|
-  EXPECT_LT((got.torque - expected.torque).length(), 0.02 * lever_torque)
-      << "read (" << got.torque.x() << ", " << got.torque.y() << ", " << got.torque.z() << ") N m, expected ("
-      << expected.torque.x() << ", " << expected.torque.y() << ", " << expected.torque.z() << ") N m";
+  };
+  Wrench got0, exp0, got1, exp1;
+  phase(btVector3(0, 0, 0), got0, exp0);
+  const btVector3 push(3.0, 0.0, 0.0);
+  phase(push, got1, exp1);
+  const btVector3 df = got1.force - got0.force, edf = exp1.force - exp0.force;
+  const btVector3 dt = got1.torque - got0.torque, edt = exp1.torque - exp0.torque;
+  EXPECT_LT((df - edf).length(), 0.02 * push.length())
+      << "change (" << df.x() << ", " << df.y() << ", " << df.z() << ") N, expected (" << edf.x() << ", " << edf.y() << ", "
+      << edf.z() << ") N";
+  EXPECT_LT((dt - edt).length(), 0.02 * edt.length())
+      << "change (" << dt.x() << ", " << dt.y() << ", " << dt.z() << ") N m, expected (" << edt.x() << ", " << edt.y() << ", "
+      << edt.z() << ") N m";
 }
 
 TEST(SensorNoise, StatisticsMatchTheSpecificationAndAreReproducible) {

@@ -250,10 +250,12 @@ const std::vector<double>& OperationalSpaceController::update(const std::vector<
   s.dyn->JntToMass(qa, m);
   s.dyn->JntToCoriolis(qa, s.toArray(qdot), c);
   s.dyn->JntToGravity(qa, g);
+  // K = gain * M(q): the velocity error decays at `gain` in every direction of joint space,
+  // whatever the arm's inertia coupling (a diagonal K can be unstable for a coupled arm).
   for (std::size_t i = 0; i < n; ++i) {
     double t = c(static_cast<unsigned>(i)) + g(static_cast<unsigned>(i));
-    for (std::size_t k = 0; k < n; ++k) t += m(static_cast<unsigned>(i), static_cast<unsigned>(k)) * qdd[k];
-    t += s.params.velocity_gain_per_s * m(static_cast<unsigned>(i), static_cast<unsigned>(i)) * (qdot_d_[i] - qdot[i]);
+    for (std::size_t k = 0; k < n; ++k)
+      t += m(static_cast<unsigned>(i), static_cast<unsigned>(k)) * (qdd[k] + s.params.velocity_gain_per_s * (qdot_d_[k] - qdot[k]));
     tau_[i] = std::clamp(t, -s.rig.arm_torque_limits_nm[i], s.rig.arm_torque_limits_nm[i]);
   }
   return tau_;

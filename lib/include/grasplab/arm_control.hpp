@@ -1,6 +1,6 @@
 // Velocity-based operational-space control of the hand through the arm (paper Eq. 1 and 2):
 //   qdot_d = J+ xdot_d + lambda (I - J+ J) grad H(q)        (H: joint-limit avoidance)
-//   tau    = M(q) qddot_d + C(q, qdot) + g(q) + K (qdot_d - qdot)
+//   tau    = M(q) qddot_d + C(q, qdot) + g(q) + K (qdot_d - qdot),   K = k M(q)
 // with M, C, g and J from Orocos KDL, built from the same btMultiBody that Bullet simulates (so
 // the controller's model is the simulated one), and the hand beyond the arm's tip lumped into
 // the last link at its current finger configuration.
@@ -26,7 +26,7 @@ struct Twist {
 enum class TwistFrame { Palm, World };
 
 struct OscParams {
-  double velocity_gain_per_s = 60.0;     // K = gain * diag(M(q)): joint velocity loop bandwidth
+  double velocity_gain_per_s = 60.0;     // K = gain * M(q): joint velocity loop bandwidth, 1/s
   double nullspace_gain = 0.0;           // lambda; 0 disables the null-space term
   double pseudoinverse_damping = 1e-3;   // damped least squares (m, rad) near singularities
   double pose_hold_gain_per_s = 10.0;    // drift correction toward the integrated command

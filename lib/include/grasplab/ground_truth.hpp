@@ -1,0 +1,27 @@
+// GROUND TRUTH, for evaluation, plots and tests only. A real robot cannot measure these; a
+// primitive never receives them unless an experiment deliberately grants it (and the results then
+// say so).
+#pragma once
+
+#include <LinearMath/btTransform.h>
+
+#include <array>
+#include <vector>
+
+#include "grasplab/rig.hpp"
+
+class btMultiBodyDynamicsWorld;
+
+namespace grasplab {
+
+struct GroundTruthContacts {
+  std::vector<double> finger_normal_force_n;  // per finger: total normal force on its links, N
+  double palm_normal_force_n = 0.0;           // on the tip (palm) link, N
+  double peak_finger_force_n = 0.0;           // largest per-finger total
+};
+
+// Sums the normal forces of the last step's contacts on each finger's links (inner and outer)
+// and on the palm, against anything outside the robot.
+GroundTruthContacts measureContactForces(btMultiBodyDynamicsWorld& world, const HandArmRig& rig);
+
+}  // namespace grasplab
