@@ -436,6 +436,25 @@ TEST(Fingers, ReachTheirWaypointsWithinTheSpeedLimit) {
   EXPECT_LT(max_spread_speed, 6.28 * 1.05);
 }
 
+TEST(Fingers, FollowWaypointsAdvancedTogether) {
+  HandScene s = handScene();
+  for (int f = 0; f < 3; ++f) s.fingers->setWaypoints(f, {0.3, 0.6, 0.9});
+  std::vector<int> reached_order;
+  for (int c = 0; c < 1500 && reached_order.size() < 3; ++c) {
+    s.fingers->update(0.002);
+    s.world->step(2);
+    if (s.fingers->allReached()) {
+      reached_order.push_back(s.fingers->waypointIndex(0));
+      for (int f = 0; f < 3; ++f) s.fingers->advanceWaypoint(f);
+    }
+  }
+  EXPECT_EQ(reached_order, (std::vector<int>{0, 1, 2}));
+  for (int f = 0; f < 3; ++f) {
+    EXPECT_TRUE(s.fingers->atLastWaypoint(f));
+    EXPECT_NEAR(s.fingers->innerPosition(f), 0.9, 0.02);
+  }
+}
+
 // A fixed post in F3's path, touching its inner link at about 0.75 rad of flexion.
 void addPost(HandScene& s) {
   const std::string post = R"(<robot name="post"><link name="post"><collision>

@@ -69,6 +69,22 @@ void FingerController::setTargets(const std::vector<double>& inner_rad) {
 
 void FingerController::setSpreadTarget(double rad) { spread_target_ = rad; }
 
+void FingerController::setWaypoints(int finger, const std::vector<double>& inner_rad) {
+  if (inner_rad.empty()) throw std::invalid_argument("FingerController::setWaypoints: no waypoints");
+  Finger& f = fingers_.at(static_cast<std::size_t>(finger));
+  f.waypoints = inner_rad;
+  f.waypoint = 0;
+  setTarget(finger, inner_rad.front());
+}
+
+bool FingerController::advanceWaypoint(int finger) {
+  Finger& f = fingers_.at(static_cast<std::size_t>(finger));
+  if (f.waypoint + 1 >= static_cast<int>(f.waypoints.size())) return false;
+  ++f.waypoint;
+  setTarget(finger, f.waypoints[static_cast<std::size_t>(f.waypoint)]);
+  return true;
+}
+
 void FingerController::setTorqueLimit(int finger, double torque_nm) {
   Finger& f = fingers_.at(static_cast<std::size_t>(finger));
   f.torque_limit_nm = torque_nm;

@@ -40,6 +40,14 @@ class FingerController {
   void setTarget(int finger, double inner_rad);
   void setTargets(const std::vector<double>& inner_rad);
   void setSpreadTarget(double rad);
+  // A trajectory of inner-joint waypoints (rad) for one finger; the finger heads for the first.
+  // advanceWaypoint() sends the next one (the caller decides when: Algorithm 2 waits until every
+  // finger has reached its current waypoint). Returns false when the finger is at its last.
+  void setWaypoints(int finger, const std::vector<double>& inner_rad);
+  bool advanceWaypoint(int finger);
+  int waypointIndex(int finger) const { return fingers_.at(static_cast<std::size_t>(finger)).waypoint; }
+  int waypointCount(int finger) const { return static_cast<int>(fingers_.at(static_cast<std::size_t>(finger)).waypoints.size()); }
+  bool atLastWaypoint(int finger) const { return waypointIndex(finger) + 1 >= waypointCount(finger); }
   // Torque ceiling of a finger's inner joint (N m); default the rig's limit.
   void setTorqueLimit(int finger, double torque_nm);
   // One control cycle: motor commands for the next physics steps.
@@ -67,6 +75,8 @@ class FingerController {
     bool reached = true, stuck = false, broken_away = false, reengaging = false;
     double progress_q = 0.0, progress_timer = 0.0;
     double inner_velocity = 0.0, outer_velocity = 0.0;  // last commanded, rad/s
+    std::vector<double> waypoints;
+    int waypoint = 0;
   };
   double ramp(double& current, double desired, double dt_s) const;
   void setCoupled(Finger& f, bool coupled);
