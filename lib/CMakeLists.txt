@@ -13,6 +13,8 @@ add_library(grasplab SHARED
   src/finger_control.cpp
   src/hand_kinematics.cpp
   src/ground_truth.cpp
+  src/plugin_host.cpp
+  src/robot_session.cpp
   src/sensors.cpp
   src/scene.cpp
   src/urdf_loader.cpp
@@ -27,10 +29,12 @@ target_compile_features(grasplab PUBLIC cxx_std_17)
 target_compile_options(grasplab PRIVATE ${GRASPLAB_WARNINGS})
 target_compile_definitions(grasplab PRIVATE
   GRASPLAB_SOURCE_ASSETS_DIR="${PROJECT_SOURCE_DIR}/assets"
-  GRASPLAB_INSTALL_ASSETS_DIR="${CMAKE_INSTALL_PREFIX}/${GRASPLAB_INSTALL_ASSETS_DIR}")
+  GRASPLAB_INSTALL_ASSETS_DIR="${CMAKE_INSTALL_PREFIX}/${GRASPLAB_INSTALL_ASSETS_DIR}"
+  GRASPLAB_BUILD_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins"
+  GRASPLAB_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}/grasplab/plugins")
 target_link_libraries(grasplab
-  PUBLIC PkgConfig::BULLET
-  PRIVATE PkgConfig::URDFDOM PkgConfig::TINYXML2 PkgConfig::ASSIMP PkgConfig::KDL tomlplusplus::tomlplusplus Eigen3::Eigen)
+  PUBLIC PkgConfig::BULLET Eigen3::Eigen ${CMAKE_DL_LIBS}
+  PRIVATE PkgConfig::URDFDOM PkgConfig::TINYXML2 PkgConfig::ASSIMP PkgConfig::KDL tomlplusplus::tomlplusplus)
 set_target_properties(grasplab PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 
 add_executable(grasplab_cli cli/main.cpp cli/inspect.cpp cli/smoke.cpp)
@@ -43,5 +47,5 @@ install(TARGETS grasplab EXPORT grasplabTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS grasplab_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-install(DIRECTORY include/grasplab DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp")
+install(DIRECTORY include/grasplab DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} FILES_MATCHING PATTERN "*.hpp" PATTERN "*.h")
 install(FILES ${CMAKE_BINARY_DIR}/include/grasplab/version.hpp DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/grasplab)

@@ -266,6 +266,33 @@ void OperationalSpaceController::applyTorques() const {
   for (std::size_t i = 0; i < rig.arm_links.size(); ++i) addJointTorqueAsLinkPair(*rig.multibody, rig.arm_links[i], tau_[i]);
 }
 
+double OperationalSpaceController::solveIk(const btTransform& target_world, std::vector<double>& q, double* rotation_error,
+                                           int max_iterations) const {
+  const Impl& s = *impl_;
+  const std::size_t n = s.rig.arm_links.size();
+  const btTransform target = s.world_T_base.inverse() * target_world;
+  double e_pos = 1e9, e_rot = 1e9;
+  for (int it = 0; it < max_iterations; ++it) {
+    const btTransform actual = s.controlInBase(q);
+    const btVector3 dp = target.getOrigin() - actual.getOrigin();
+    const btVector3 dr = rotationError(target.getBasis(), actual.getBasis());
+    e_pos = dp.length();
+    e_rot = dr.length();
+    if (e_pos < 1e-7 && e_rot < 1e-7) break;
+    KDL::Jacobian j(static_cast<unsigned>(n));
+    s.jac->JntToJac(s.toArray(q), j);
+    Eigen::Matrix<double, 6, Eigen::Dynamic> J = j.data;
+    Eigen::Matrix<double, 6, 1> err;
+    err << dp.x(), dp.y(), dp.z(), dr.x(), dr.y(), dr.z();
+    const Eigen::Matrix<double, 6, 6> jjt = J * J.transpose() + 1e-4 * Eigen::Matrix<double, 6, 6>::Identity();
+    const Eigen::VectorXd dq = J.transpose() * jjt.ldlt().solve(err);
+    for (std::size_t i = 0; i < n; ++i)
+      q[i] = std::clamp(q[i] + dq(static_cast<Eigen::Index>(i)), s.rig.arm_lower_rad[i], s.rig.arm_upper_rad[i]);
+  }
+  if (rotation_error) *rotation_error = e_rot;
+  return e_pos;
+}
+
 btTransform OperationalSpaceController::controlFramePose(const std::vector<double>& q) const {
   return impl_->world_T_base * impl_->controlInBase(q);
 }

@@ -1,5 +1,7 @@
 #include "grasplab/hand_kinematics.hpp"
 
+#include "grasplab/landing_geometry.hpp"
+
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 
 #include <stdexcept>
@@ -8,37 +10,13 @@ namespace grasplab {
 
 LandingControl landingControl(const std::array<btVector3, 3>& tips, const std::array<bool, 3>& contact,
                               const btVector3& approach) {
+  auto e = [](const btVector3& v) { return Eigen::Vector3d(v.x(), v.y(), v.z()); };
+  const landing::ControlAxis a = landing::controlAxis({e(tips[0]), e(tips[1]), e(tips[2])}, contact, e(approach));
   LandingControl out;
-  int touching = 0;
-  for (bool c : contact) touching += c ? 1 : 0;
-  if (touching == 0 || touching == 3) {
-    out.point = (tips[0] + tips[1] + tips[2]) / 3.0;
-    out.landed = touching == 3;
-    return out;
-  }
-  int i = -1, j = -1, k = -1;  // one touch: i touches; two: i, j touch; k is a free finger
-  for (int f = 0; f < 3; ++f) {
-    if (contact[static_cast<std::size_t>(f)]) (i < 0 ? i : j) = f;
-    else k = f;
-  }
-  btVector3 axis;
-  if (touching == 1) {
-    int a = -1, b = -1;
-    for (int f = 0; f < 3; ++f)
-      if (f != i) (a < 0 ? a : b) = f;
-    out.point = tips[static_cast<std::size_t>(i)];
-    axis = tips[static_cast<std::size_t>(b)] - tips[static_cast<std::size_t>(a)];
-  } else {
-    out.point = 0.5 * (tips[static_cast<std::size_t>(i)] + tips[static_cast<std::size_t>(j)]);
-    axis = tips[static_cast<std::size_t>(j)] - tips[static_cast<std::size_t>(i)];
-  }
-  if (axis.length() < 1e-9) return out;  // degenerate: fingertips coincide
-  axis.normalize();
-  // A positive rotation must move the free fingertip along the approach direction.
-  const btVector3 lever = tips[static_cast<std::size_t>(k)] - out.point;
-  if (axis.cross(lever).dot(approach) < 0) axis = -axis;
-  out.axis = axis;
-  out.rotate = true;
+  out.point = btVector3(a.point.x(), a.point.y(), a.point.z());
+  out.axis = btVector3(a.axis.x(), a.axis.y(), a.axis.z());
+  out.rotate = a.rotate;
+  out.landed = a.landed;
   return out;
 }
 

@@ -55,6 +55,11 @@ class OperationalSpaceController {
   // Adds the last computed torques to the multibody (as link torque pairs), for one step.
   void applyTorques() const;
 
+  // Inverse kinematics by damped least squares from the seed `q` (rad, updated in place) to put
+  // the control frame at `target_world`, within the rig's joint limits. Returns the remaining
+  // position error (m) and writes the orientation error (rad) to *rotation_error.
+  double solveIk(const btTransform& target_world, std::vector<double>& q, double* rotation_error = nullptr,
+                 int max_iterations = 300) const;
   // Control frame pose in the world for joint positions q (KDL forward kinematics).
   btTransform controlFramePose(const std::vector<double>& q) const;
   // Dynamics of the current model (for tests and diagnostics): M (row-major n x n), C qdot, g.

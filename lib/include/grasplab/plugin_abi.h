@@ -1,0 +1,148 @@
+/* GraspLab primitive plugin ABI, version 1: the C boundary between the host and a plugin shared
+ * library. A plugin exports `grasplab_plugin_entry`, which returns a grasplab_plugin_api whose
+ * abi_version and struct_size the host checks before using anything else. Plugins written in C++
+ * use primitive.hpp instead of this header directly.
+ *
+ * Frames: "world" is the robot's world frame (z up) as the robot knows it (from its own joint
+ * encoders and perception, so it carries their errors); "palm" is the palm frame (origin on the
+ * palm surface, z along the palm normal, away from the palm toward the fingertips); "sensor" is
+ * the wrist force/torque sensor frame (z along the palm normal too). Units SI. */
+#ifndef GRASPLAB_PLUGIN_ABI_H
+#define GRASPLAB_PLUGIN_ABI_H
+
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define GRASPLAB_PLUGIN_ABI_VERSION 1u
+#define GRASPLAB_FINGERS 3
+#define GRASPLAB_MAX_ARM_JOINTS 8
+#define GRASPLAB_MAX_METRICS 16
+#define GRASPLAB_TEXT 64
+
+/* Sensor channels a plugin may need (bit mask). */
+enum grasplab_sensor_channel {
+  GRASPLAB_SENSE_WRIST_FT = 1u << 0,
+  GRASPLAB_SENSE_STRAIN = 1u << 1,
+  GRASPLAB_SENSE_JOINTS = 1u << 2,         /* arm and finger encoders, finger flags */
+  GRASPLAB_SENSE_HAND_POSE = 1u << 3,      /* palm pose and fingertips from forward kinematics */
+  GRASPLAB_SENSE_PERCEPTION = 1u << 4,     /* perceived object and support surface */
+  GRASPLAB_SENSE_GROUND_TRUTH = 1u << 5    /* only when an experiment grants it */
+};
+
+/* Command channels a plugin may use (bit mask; also the flags of grasplab_command). */
+enum grasplab_command_channel {
+  GRASPLAB_COMMAND_HAND_TWIST = 1u << 0,
+  GRASPLAB_COMMAND_FINGER_TARGETS = 1u << 1,
+  GRASPLAB_COMMAND_SPREAD = 1u << 2,
+  GRASPLAB_COMMAND_FINGER_TORQUE = 1u << 3
+};
+
+typedef struct grasplab_sensor_frame {
+  uint32_t struct_size;
+  double time_s;                                /* since the primitive started */
+  double wrist_force_n[3];                      /* sensor frame: the arm's force on the hand */
+  double wrist_torque_nm[3];                    /* sensor frame, about the sensor origin */
+  int32_t strain_counts[GRASPLAB_FINGERS];      /* raw 0..4095 */
+  double finger_inner_rad[GRASPLAB_FINGERS];    /* finger encoders */
+  double finger_outer_rad[GRASPLAB_FINGERS];
+  double spread_rad;
+  uint8_t finger_reached[GRASPLAB_FINGERS];     /* finger controller flags */
+  uint8_t finger_stuck[GRASPLAB_FINGERS];
+  uint8_t finger_broken_away[GRASPLAB_FINGERS];
+  uint32_t arm_joint_count;
+  double arm_q_rad[GRASPLAB_MAX_ARM_JOINTS];    /* arm encoders (with calibration bias) */
+  double arm_qdot_radps[GRASPLAB_MAX_ARM_JOINTS];
+  double palm_position_m[3];                    /* palm frame in world, from the encoders */
+  double palm_orientation_xyzw[4];
+  double fingertip_palm_m[GRASPLAB_FINGERS][3]; /* fingertip centres in the palm frame */
+  double sensor_in_palm_xyzw[4];                /* orientation of the sensor frame in the palm frame */
+  double object_position_m[3];                  /* perceived object frame in world */
+  double object_orientation_xyzw[4];
+  double surface_point_m[3];                    /* perceived support surface in world */
+  double surface_normal[3];                     /* unit, outward */
+  uint8_t has_ground_truth;                     /* the rest is valid only when granted */
+  double true_object_position_m[3];
+  double true_object_orientation_xyzw[4];
+  double true_finger_force_n[GRASPLAB_FINGERS];
+} grasplab_sensor_frame;
+
+typedef struct grasplab_command {
+  uint32_t struct_size;
+  uint32_t flags;                               /* grasplab_command_channel bits in use */
+  int32_t twist_frame;                          /* 0: palm, 1: world */
+  double twist_linear_mps[3];                   /* palm frame origin's velocity */
+  double twist_angular_radps[3];
+  double finger_target_rad[GRASPLAB_FINGERS];   /* inner-joint targets */
+  double spread_target_rad;
+  double finger_torque_limit_nm[GRASPLAB_FINGERS];
+} grasplab_command;
+
+typedef enum grasplab_status_code {
+  GRASPLAB_RUNNING = 0,
+  GRASPLAB_SUCCEEDED = 1,
+  GRASPLAB_FAILED = 2,
+  GRASPLAB_PLUGIN_ERROR = 3                     /* an exception or internal error in the plugin */
+} grasplab_status_code;
+
+typedef struct grasplab_metric {
+  char name[GRASPLAB_TEXT];
+  double value;
+} grasplab_metric;
+
+typedef struct grasplab_status {
+  uint32_t struct_size;
+  int32_t code;                                 /* grasplab_status_code */
+  char reason[GRASPLAB_TEXT];                   /* failure class or error text */
+  uint32_t metric_count;                        /* figures the primitive reports (touch times, ...) */
+  grasplab_metric metrics[GRASPLAB_MAX_METRICS];
+} grasplab_status;
+
+typedef enum grasplab_parameter_type {
+  GRASPLAB_PARAM_REAL = 0,
+  GRASPLAB_PARAM_INTEGER = 1,
+  GRASPLAB_PARAM_BOOLEAN = 2,
+  GRASPLAB_PARAM_CHOICE = 3                     /* value is the index into `choices` */
+} grasplab_parameter_type;
+
+typedef struct grasplab_parameter_spec {
+  const char* name;
+  int32_t type;
+  double default_value;
+  double min_value, max_value;                  /* allowed range (inclusive) */
+  const char* unit;                             /* "m/s", "N", "rad", "" */
+  const char* choices;                          /* comma separated, for CHOICE */
+  const char* description;                      /* one line */
+} grasplab_parameter_spec;
+
+typedef struct grasplab_plugin_api {
+  uint32_t abi_version;                         /* GRASPLAB_PLUGIN_ABI_VERSION */
+  uint32_t struct_size;                         /* sizeof(grasplab_plugin_api) */
+  uint32_t frame_size;                          /* sizeof(grasplab_sensor_frame) */
+  uint32_t command_size;                        /* sizeof(grasplab_command) */
+  const char* name;
+  const char* version;
+  const char* description;
+  uint32_t parameter_count;
+  const grasplab_parameter_spec* parameters;
+  uint32_t sensor_channels;
+  uint32_t command_channels;
+  /* All functions return 0 on success; on failure they fill `error` (NUL terminated). */
+  void* (*create)(char* error, uint32_t error_size);
+  void (*destroy)(void* instance);
+  int (*configure)(void* instance, const double* values, uint32_t count, char* error, uint32_t error_size);
+  int (*start)(void* instance, const grasplab_sensor_frame* frame, char* error, uint32_t error_size);
+  void (*update)(void* instance, const grasplab_sensor_frame* frame, double dt_s, grasplab_command* command,
+                 grasplab_status* status);
+} grasplab_plugin_api;
+
+typedef const grasplab_plugin_api* (*grasplab_plugin_entry_fn)(void);
+#define GRASPLAB_PLUGIN_ENTRY_SYMBOL "grasplab_plugin_entry"
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* GRASPLAB_PLUGIN_ABI_H */

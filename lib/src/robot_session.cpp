@@ -1,0 +1,218 @@
+#include "grasplab/robot_session.hpp"
+
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+
+#include <cmath>
+#include <cstring>
+
+#include "grasplab/ground_truth.hpp"
+#include "grasplab/hand_kinematics.hpp"
+
+namespace grasplab {
+
+namespace {
+void put(double* out, const btVector3& v) {
+  out[0] = v.x();
+  out[1] = v.y();
+  out[2] = v.z();
+}
+void put(double* out, const btQuaternion& q) {
+  out[0] = q.x();
+  out[1] = q.y();
+  out[2] = q.z();
+  out[3] = q.w();
+}
+}  // namespace
+
+RobotSession::RobotSession(World& world, Body& robot, const SessionParams& params, const RigNames& names)
+    : world_(world), robot_(robot), params_(params), rig_(makeRig(world, robot, names)) {
+  encoders_ = std::make_unique<JointEncoders>(*rig_.multibody, rig_.arm_links, params.arm_encoder_bias_rad);
+  ft_ = std::make_unique<WristForceTorqueSensor>(rig_, params.wrist_ft, params.seed);
+  strain_ = std::make_unique<StrainGauges>(rig_, params.strain, params.seed);
+  const btVector3 g(world.settings().gravity_mps2[0], world.settings().gravity_mps2[1], world.settings().gravity_mps2[2]);
+  arm_ = std::make_unique<OperationalSpaceController>(rig_, g, params.arm);
+  fingers_ = std::make_unique<FingerController>(rig_, params.fingers);
+  // The sensor and the palm are on the same rigid link.
+  const btTransform palm_in_tip = rig_.control_in_tip;
+  if (rig_.wrist_sensor_link == rig_.tip_link)
+    sensor_in_palm_ = (palm_in_tip.inverse() * rig_.sensor_in_link).getRotation();
+  else
+    sensor_in_palm_ = btQuaternion::getIdentity();
+}
+
+RobotSession::~RobotSession() = default;
+
+bool RobotSession::placePalm(const btTransform& palm_world, std::string* why) {
+  btMultiBody& mb = *rig_.multibody;
+  std::vector<double> q(rig_.arm_links.size());
+  for (std::size_t i = 0; i < q.size(); ++i) q[i] = mb.getJointPos(rig_.arm_links[i]);
+  double rot_error = 0.0;
+  const double pos_error = arm_->solveIk(palm_world, q, &rot_error);
+  for (std::size_t i = 0; i < q.size(); ++i) {
+    mb.setJointPos(rig_.arm_links[i], q[i]);
+    mb.setJointVel(rig_.arm_links[i], 0.0);
+  }
+  robot_.resetJointPosition(robot_.model().joints[static_cast<std::size_t>(rig_.arm_links[0])].name,
+                            mb.getJointPos(rig_.arm_links[0]));  // refresh kinematics and colliders
+  arm_->refreshPayload();
+  arm_->reset(encoders_->positions());
+  if (pos_error > 1e-4 || rot_error > 1e-3) {
+    if (why) *why = "the palm pose is out of reach (residual " + std::to_string(pos_error * 1e3) + " mm, " +
+                    std::to_string(rot_error * 180.0 / M_PI) + " deg)";
+    return false;
+  }
+  return true;
+}
+
+void RobotSession::setPreshape(const HandPreshape& preshape) {
+  btMultiBody& mb = *rig_.multibody;
+  const RobotModel& m = robot_.model();
+  auto set = [&](int link, double q) {
+    const int joint = m.links[static_cast<std::size_t>(link + 1)].parent_joint;
+    robot_.resetJointPosition(joint, q);
+  };
+  if (rig_.spread_link >= 0) set(rig_.spread_link, preshape.spread_rad);
+  for (std::size_t f = 0; f < rig_.fingers.size(); ++f) set(rig_.fingers[f].inner_link, preshape.inner_rad[f]);
+  (void)mb;
+  fingers_->setSpreadTarget(preshape.spread_rad);
+  for (std::size_t f = 0; f < rig_.fingers.size(); ++f) fingers_->setTarget(static_cast<int>(f), preshape.inner_rad[f]);
+  arm_->refreshPayload();
+}
+
+double RobotSession::time() const { return world_.time(); }
+
+grasplab_sensor_frame RobotSession::sense(double primitive_time_s) {
+  grasplab_sensor_frame f{};
+  f.struct_size = sizeof f;
+  f.time_s = primitive_time_s;
+  last_wrench_ = ft_->read(params_.control_period_s);
+  put(f.wrist_force_n, last_wrench_.force);
+  put(f.wrist_torque_nm, last_wrench_.torque);
+  const std::vector<int>& counts = strain_->read(params_.control_period_s);
+  for (std::size_t i = 0; i < counts.size() && i < GRASPLAB_FINGERS; ++i) f.strain_counts[i] = counts[i];
+  for (int i = 0; i < fingers_->fingerCount() && i < GRASPLAB_FINGERS; ++i) {
+    f.finger_inner_rad[i] = fingers_->innerPosition(i);
+    f.finger_outer_rad[i] = fingers_->outerPosition(i);
+    f.finger_reached[i] = fingers_->reached(i);
+    f.finger_stuck[i] = fingers_->stuck(i);
+    f.finger_broken_away[i] = fingers_->brokenAway(i);
+  }
+  f.spread_rad = fingers_->spreadPosition();
+  const std::vector<double> q = encoders_->positions(), qd = encoders_->velocities();
+  f.arm_joint_count = static_cast<uint32_t>(std::min<std::size_t>(q.size(), GRASPLAB_MAX_ARM_JOINTS));
+  for (uint32_t i = 0; i < f.arm_joint_count; ++i) f.arm_q_rad[i] = q[i], f.arm_qdot_radps[i] = qd[i];
+  const btTransform palm = arm_->controlFramePose(q);  // from encoders (with their bias)
+  put(f.palm_position_m, palm.getOrigin());
+  put(f.palm_orientation_xyzw, palm.getRotation());
+  if (rig_.fingers.size() == 3) {
+    const auto tips = fingertipsInPalm(rig_);
+    for (int i = 0; i < 3; ++i) put(f.fingertip_palm_m[i], tips[static_cast<std::size_t>(i)]);
+  }
+  put(f.sensor_in_palm_xyzw, sensor_in_palm_);
+  put(f.object_position_m, perception_.object_pose.getOrigin());
+  put(f.object_orientation_xyzw, perception_.object_pose.getRotation());
+  put(f.surface_point_m, perception_.surface_point);
+  put(f.surface_normal, perception_.surface_normal);
+  if (params_.grant_ground_truth) {
+    f.has_ground_truth = 1;
+    if (object_) {
+      put(f.true_object_position_m, object_->rootPose().getOrigin());
+      put(f.true_object_orientation_xyzw, object_->rootPose().getRotation());
+    }
+    const GroundTruthContacts c = measureContactForces(world_.bullet(), rig_);
+    for (std::size_t i = 0; i < c.finger_normal_force_n.size() && i < GRASPLAB_FINGERS; ++i)
+      f.true_finger_force_n[i] = c.finger_normal_force_n[i];
+  }
+  return f;
+}
+
+void RobotSession::actuate(const grasplab_command& c) {
+  if (c.flags & GRASPLAB_COMMAND_HAND_TWIST)
+    arm_->setHandTwist(Twist{btVector3(c.twist_linear_mps[0], c.twist_linear_mps[1], c.twist_linear_mps[2]),
+                             btVector3(c.twist_angular_radps[0], c.twist_angular_radps[1], c.twist_angular_radps[2])},
+                       c.twist_frame == 1 ? TwistFrame::World : TwistFrame::Palm);
+  if (c.flags & GRASPLAB_COMMAND_FINGER_TARGETS)
+    for (int i = 0; i < fingers_->fingerCount() && i < GRASPLAB_FINGERS; ++i) fingers_->setTarget(i, c.finger_target_rad[i]);
+  if (c.flags & GRASPLAB_COMMAND_SPREAD) fingers_->setSpreadTarget(c.spread_target_rad);
+  if (c.flags & GRASPLAB_COMMAND_FINGER_TORQUE)
+    for (int i = 0; i < fingers_->fingerCount() && i < GRASPLAB_FINGERS; ++i)
+      fingers_->setTorqueLimit(i, std::max(0.0, c.finger_torque_limit_nm[i]));
+}
+
+void RobotSession::advance() {
+  arm_->update(encoders_->positions(), encoders_->velocities(), params_.control_period_s);
+  fingers_->update(params_.control_period_s);
+  const int steps = std::max(1, static_cast<int>(std::lround(params_.control_period_s / world_.settings().time_step_s)));
+  for (int s = 0; s < steps; ++s) {
+    arm_->applyTorques();
+    world_.step();
+  }
+}
+
+btTransform RobotSession::truePalmPose() const {
+  const btMultiBody& mb = *rig_.multibody;
+  return mb.getLink(rig_.tip_link).m_cachedWorldTransform * rig_.control_in_tip;
+}
+
+bool RobotSession::simulationFailed() const {
+  for (int b = 0; b < world_.bodyCount(); ++b) {
+    const btMultiBody& mb = world_.body(b).multibody();
+    const btVector3 p = mb.getBasePos(), v = mb.getBaseVel();
+    if (!std::isfinite(p.x() + p.y() + p.z() + v.x() + v.y() + v.z()) || v.length() > 50.0) return true;
+    for (int l = 0; l < mb.getNumLinks(); ++l) {
+      if (mb.getLink(l).m_dofCount == 0) continue;
+      const double q = mb.getJointPos(l), qd = mb.getJointVel(l);
+      if (!std::isfinite(q) || !std::isfinite(qd) || std::fabs(qd) > 200.0) return true;
+    }
+  }
+  return false;
+}
+
+PrimitiveOutcome runPrimitive(RobotSession& session, PrimitiveInstance& primitive, double time_budget_s,
+                              const std::function<void(const grasplab_sensor_frame&, const PrimitiveStep&)>& each_cycle) {
+  PrimitiveOutcome out;
+  out.primitive = primitive.description().name;
+  const double dt = session.params().control_period_s;
+  grasplab_sensor_frame frame = session.sense(0.0);
+  std::string error;
+  if (!primitive.start(frame, error)) {
+    out.code = GRASPLAB_PLUGIN_ERROR;
+    out.outcome = "plugin_error";
+    out.reason = error;
+    return out;
+  }
+  double t = 0.0;
+  while (true) {
+    const PrimitiveStep step = primitive.update(frame, dt);
+    if (each_cycle) each_cycle(frame, step);
+    out.metrics = step.metrics;
+    if (step.code != GRASPLAB_RUNNING) {
+      out.code = step.code;
+      out.reason = step.reason;
+      out.outcome = step.code == GRASPLAB_SUCCEEDED ? "succeeded" : step.code == GRASPLAB_FAILED ? step.reason : "plugin_error";
+      if (out.outcome.empty()) out.outcome = "failed";
+      break;
+    }
+    if (t >= time_budget_s) {
+      out.code = GRASPLAB_RUNNING;
+      out.outcome = "timeout";
+      out.reason = "the primitive did not finish within its time budget of " + std::to_string(time_budget_s) + " s";
+      break;
+    }
+    session.actuate(step.command);
+    session.advance();
+    t += dt;
+    if (session.simulationFailed()) {
+      out.code = GRASPLAB_FAILED;
+      out.outcome = "sim_error";
+      out.reason = "the simulation produced NaN or exploding velocities";
+      break;
+    }
+    frame = session.sense(t);
+  }
+  out.duration_s = t;
+  return out;
+}
+
+}  // namespace grasplab

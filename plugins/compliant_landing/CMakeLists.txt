@@ -1,0 +1,1 @@
+grasplab_add_plugin(compliant_landing compliant_landing.cpp)

@@ -1,0 +1,122 @@
+// compliant_landing: force-compliant finger landing (Kazemi et al. 2012, Section V-A, Algorithm 1).
+//
+// From the launch pose (palm above the perceived surface, fingertip plane roughly parallel to it)
+// the hand moves along its palm normal with the compliant velocity
+//     v = K_fp * deadband(F_t - f_n),   f_n = (F - F_r) . n
+// (F the wrist force, F_r its value at the start, n the palm normal; f_n is the push of the surface
+// on the fingertips, so v approaches toward the surface while nothing touches and backs off when
+// a finger presses too hard), applied at a control point chosen from the fingers' contact state
+// (strain |S - S_ref| above the threshold): with one finger down the hand turns about the axis
+// through its tip parallel to the line through the other two; with two, about the axis through
+// both tips, at a constant angular speed; until all three touch.
+#include <grasplab/landing_geometry.hpp>
+#include <grasplab/primitive.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace {
+
+using grasplab::plugin::Vec3;
+
+double deadband(double x, double width) {
+  if (std::fabs(x) <= width) return 0.0;
+  return x > 0 ? x - width : x + width;
+}
+
+class CompliantLanding final : public grasplab::plugin::Primitive {
+ public:
+  static grasplab::plugin::PrimitiveInfo info() {
+    using grasplab::plugin::real;
+    grasplab::plugin::PrimitiveInfo i;
+    i.name = "compliant_landing";
+    i.version = "1.0.0";
+    i.description = "Force-compliant finger landing on the support surface (Algorithm 1)";
+    i.parameters = {
+        real("strain_threshold_counts", 50, 1, 2000, "counts", "finger contact when |S - S_ref| exceeds this (paper: 50)"),
+        real("contact_debounce_cycles", 2, 1, 50, "cycles", "a contact must persist this many control cycles"),
+        real("attractive_force_n", 3.0, 0.0, 30.0, "N", "F_t: fingertip push the hand settles at; drives the approach in free space"),
+        real("force_gain_mps_per_n", 0.01, 0.0, 0.2, "m/s/N", "K_fp: compliant velocity per newton of force error"),
+        real("deadband_n", 0.5, 0.0, 10.0, "N", "force errors smaller than this give no motion"),
+        real("max_speed_mps", 0.05, 0.001, 0.5, "m/s", "limit on the compliant velocity along the palm normal"),
+        real("angular_speed_radps", 0.25, 0.0, 3.0, "rad/s", "rotation speed about the control axis"),
+        real("timeout_s", 10.0, 0.1, 300.0, "s", "landing_timeout after this long"),
+    };
+    i.sensor_channels = GRASPLAB_SENSE_WRIST_FT | GRASPLAB_SENSE_STRAIN | GRASPLAB_SENSE_HAND_POSE;
+    i.command_channels = GRASPLAB_COMMAND_HAND_TWIST;
+    return i;
+  }
+
+  void configure(const grasplab::plugin::Parameters& p) override {
+    threshold_ = p.get("strain_threshold_counts");
+    debounce_ = p.getInt("contact_debounce_cycles");
+    attractive_ = p.get("attractive_force_n");
+    gain_ = p.get("force_gain_mps_per_n");
+    deadband_ = p.get("deadband_n");
+    max_speed_ = p.get("max_speed_mps");
+    angular_speed_ = p.get("angular_speed_radps");
+    timeout_ = p.get("timeout_s");
+  }
+
+  void start(const grasplab::plugin::SensorFrame& frame) override {
+    for (int f = 0; f < 3; ++f) {
+      strain_ref_[static_cast<std::size_t>(f)] = frame.strain(f);
+      seen_[static_cast<std::size_t>(f)] = 0;
+      touch_time_[static_cast<std::size_t>(f)] = -1.0;
+    }
+    force_ref_ = frame.wristForcePalm();
+    order_.clear();
+  }
+
+  grasplab::plugin::Status update(const grasplab::plugin::SensorFrame& frame, double, grasplab::plugin::Command& command) override {
+    std::array<bool, 3> contact{};
+    for (int f = 0; f < 3; ++f) {
+      const std::size_t i = static_cast<std::size_t>(f);
+      const bool now = std::abs(frame.strain(f) - strain_ref_[i]) > threshold_;
+      seen_[i] = now ? seen_[i] + 1 : 0;
+      contact[i] = seen_[i] >= debounce_;
+      if (contact[i] && touch_time_[i] < 0) {
+        touch_time_[i] = frame.time();
+        order_.push_back(f + 1);
+      }
+    }
+    if (contact[0] && contact[1] && contact[2]) {
+      command.handTwist(Vec3::Zero(), Vec3::Zero());
+      return withMetrics(grasplab::plugin::Status::succeeded(), frame.time());
+    }
+    if (frame.time() > timeout_) {
+      command.handTwist(Vec3::Zero(), Vec3::Zero());
+      return withMetrics(grasplab::plugin::Status::failed("landing_timeout"), frame.time());
+    }
+    const Vec3 n(0, 0, 1);  // palm normal, palm frame
+    const double f_n = (frame.wristForcePalm() - force_ref_).dot(n);
+    const double v = std::clamp(gain_ * deadband(attractive_ - f_n, deadband_), -max_speed_, max_speed_);
+    const std::array<Vec3, 3> tips{frame.fingertip(0), frame.fingertip(1), frame.fingertip(2)};
+    const grasplab::landing::ControlAxis a = grasplab::landing::controlAxis(tips, contact, n);
+    const Vec3 omega = a.rotate ? Vec3(angular_speed_ * a.axis) : Vec3::Zero();
+    // Velocity screw at the control point -> the palm origin's twist.
+    const Vec3 v_cp = v * n;
+    const Vec3 v_palm = v_cp + omega.cross(Vec3::Zero() - a.point);
+    command.handTwist(v_palm, omega);
+    return grasplab::plugin::Status::running();
+  }
+
+ private:
+  grasplab::plugin::Status withMetrics(grasplab::plugin::Status s, double t) const {
+    for (int f = 0; f < 3; ++f) s.metric("touch_time_f" + std::to_string(f + 1) + "_s", touch_time_[static_cast<std::size_t>(f)]);
+    for (std::size_t k = 0; k < 3; ++k) s.metric("touch_order_" + std::to_string(k + 1), k < order_.size() ? order_[k] : 0);
+    s.metric("landing_duration_s", t);
+    return s;
+  }
+
+  double threshold_ = 50, attractive_ = 3, gain_ = 0.01, deadband_ = 0.5, max_speed_ = 0.05, angular_speed_ = 0.25, timeout_ = 10;
+  int debounce_ = 2;
+  std::array<int, 3> strain_ref_{}, seen_{};
+  std::array<double, 3> touch_time_{};
+  Vec3 force_ref_ = Vec3::Zero();
+  std::vector<int> order_;
+};
+
+}  // namespace
+
+GRASPLAB_REGISTER_PRIMITIVE(CompliantLanding)
