@@ -377,8 +377,10 @@ def wam_joints_xml(prefix="wam_"):
 
 # ----------------------------------------------------------------------------------------------
 # BarrettHand BH8-280. Frame bh_base: at the wrist mounting face, z along the palm normal (out of
-# the palm), F3 on +y, F1 at -x/-y and F2 at +x/-y. Finger joints at 0 point the fingers straight
-# along +z (fully open); positive flexion closes them toward the palm centre (0..140 deg inner).
+# the palm), F3 on +y, F1 at -x/-y and F2 at +x/-y. As in Barrett's kinematics, an inner joint at
+# 0 holds its link flat, pointing radially outward in the palm plane (fully open); positive
+# flexion swings it up through the palm normal (90 deg) and over the palm (140 deg, closed). The
+# outer link is bent 42 deg further in the closing sense and coupled at 1/3 of the inner joint.
 
 BH_PALM_Z = 0.08
 BH_SPREAD_XY = 0.025
@@ -392,8 +394,8 @@ BH_TIP_RADIUS = 0.009  # rounded rubber fingertip (EST)
 BH_INNER_RADIUS = 0.010
 BH_MASS_PALM = 0.664 + 0.050  # palm, plus F3's fixed knuckle housing (F3 has no spread link)
 BH_MASS_KNUCKLE = 0.050
-BH_MASS_INNER = 0.079
-BH_MASS_OUTER = 0.050
+BH_MASS_INNER = 0.099
+BH_MASS_OUTER = 0.030  # fingertip link with its rubber pad (EST)
 
 
 def bh_links_and_joints(prefix="bh_"):
@@ -409,14 +411,14 @@ def bh_links_and_joints(prefix="bh_"):
                   f"    <parent link=\"{prefix}base\"/>\n    <child link=\"{prefix}palm_surface\"/>\n"
                   f"    {origin_xml((0, 0, BH_PALM_Z))}\n  </joint>\n")
 
-    # Inner link frame: at the flexion joint; at zero flexion the link extends along +z, and
-    # positive rotation about the frame's +x tips it toward the palm centre (toward +y for F1/F2,
-    # which sit at -y, hence their knuckle yaw of 0 and F3's yaw of pi).
+    # Inner link frame: at the flexion joint, the link along its +z. The joint frame is rolled by
+    # +90 deg so that at zero flexion +z points radially outward (-y for F1/F2, which sit at -y;
+    # F3 has a knuckle yaw of pi); positive rotation about the joint axis (-x) lifts it toward +z.
     inner_mesh = "meshes/bh280_inner_link.obj"
     outer_mesh = "meshes/bh280_outer_link.obj"
     inner = combine([cylinder_part(BH_MASS_INNER, BH_INNER_RADIUS, BH_INNER, (0, 0, BH_INNER / 2))])
     # outer link frame at the distal joint; the link leans inward by the fixed offset.
-    lean = rot_x(BH_OUTER_OFFSET)
+    lean = rot_x(-BH_OUTER_OFFSET)  # bent in the closing sense (rotation about -x)
     tip_dir = mat_vec(lean, (0, 0, 1))
     outer = combine([cylinder_part(BH_MASS_OUTER, BH_TIP_RADIUS, BH_OUTER,
                                    [tip_dir[k] * BH_OUTER / 2 for k in range(3)], lean)])
@@ -433,7 +435,7 @@ def bh_links_and_joints(prefix="bh_"):
         links.append(f"  <link name=\"{fi}_tip\"/>\n")
         joints.append(f"  <joint name=\"{fi}_inner_joint\" type=\"revolute\">\n"
                       f"    <parent link=\"{knuckle_link}\"/>\n    <child link=\"{fi}_inner\"/>\n"
-                      f"    {origin_xml(knuckle_xyz, (0, 0, knuckle_yaw))}\n    <axis xyz=\"-1 0 0\"/>\n"
+                      f"    {origin_xml(knuckle_xyz, (math.pi / 2, 0, knuckle_yaw))}\n    <axis xyz=\"-1 0 0\"/>\n"
                       f"    <limit lower=\"0\" upper=\"{fmt(math.radians(140))}\" effort=\"1.5\" velocity=\"2.5\"/>\n"
                       f"  </joint>\n")
         joints.append(f"  <joint name=\"{fi}_outer_joint\" type=\"revolute\">\n"

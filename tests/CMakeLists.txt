@@ -35,3 +35,27 @@ set_tests_properties(cli.inspect_and_smoke PROPERTIES LABELS physics TIMEOUT 300
 add_test(NAME install.find_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_install_consumer.sh
          ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer ${CMAKE_CURRENT_BINARY_DIR}/install_check)
 set_tests_properties(install.find_package PROPERTIES LABELS unit TIMEOUT 600 RUN_SERIAL TRUE)
+
+# Deliberately broken plugins (not on any default plugin path).
+set(GRASPLAB_TEST_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/plugins)
+set(broken_kinds wrong_abi wrong_size throws_in_update nan_command never_finishes)
+set(kind_index 1)
+foreach(kind ${broken_kinds})
+  add_library(broken_${kind} MODULE plugins/broken_plugins.cpp)
+  set_target_properties(broken_${kind} PROPERTIES PREFIX "" OUTPUT_NAME "grasplab_broken_${kind}"
+                        LIBRARY_OUTPUT_DIRECTORY ${GRASPLAB_TEST_PLUGIN_DIR} CXX_VISIBILITY_PRESET hidden)
+  target_include_directories(broken_${kind} PRIVATE ${PROJECT_SOURCE_DIR}/lib/include)
+  target_link_libraries(broken_${kind} PRIVATE Eigen3::Eigen)
+  target_compile_definitions(broken_${kind} PRIVATE BROKEN_KIND=${kind_index} BROKEN_NAME="broken_${kind}")
+  math(EXPR kind_index "${kind_index} + 1")
+  list(APPEND broken_targets broken_${kind})
+endforeach()
+
+grasplab_test(test_plugins unit test_plugins.cpp)
+target_compile_definitions(test_plugins PRIVATE GRASPLAB_TEST_PLUGIN_DIR="${GRASPLAB_TEST_PLUGIN_DIR}"
+                           GRASPLAB_BUILT_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
+add_dependencies(test_plugins ${broken_targets} compliant_landing)
+
+grasplab_test(test_landing physics test_landing.cpp)
+target_compile_definitions(test_landing PRIVATE GRASPLAB_BUILT_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
+add_dependencies(test_landing compliant_landing)

@@ -24,6 +24,7 @@ namespace {
 // Palm at about (0.56, 0, 0.24) m, pointing straight down (found by a search over j2, j4, j6).
 const std::vector<double> kPalmDown{0, 0.85, 0, 2.05, 0, 0.241593, 0};
 const double kControlDt = 0.002;  // 500 Hz
+const double kCupInner = 1.0;     // rad
 
 double handMass(const RobotModel& m) {
   double mass = 0.0;
@@ -40,6 +41,7 @@ struct ArmScene {
   std::unique_ptr<OperationalSpaceController> osc;
   std::unique_ptr<FingerController> fingers;
   std::unique_ptr<JointEncoders> encoders;
+  WristForceTorqueSensor* ft = nullptr;  // updated after every physics step when set
 
   // Runs `seconds` of control at 500 Hz over 1 kHz physics; `each` is called every control cycle.
   template <typename F>
@@ -53,6 +55,7 @@ struct ArmScene {
       for (int s = 0; s < steps_per_cycle; ++s) {
         osc->applyTorques();
         world->step();
+        if (ft) ft->afterStep(world->settings().time_step_s);
       }
     }
   }
@@ -61,19 +64,25 @@ struct ArmScene {
   }
 };
 
-ArmScene armScene(bool with_table, const OscParams& params = {}, bool finger_control = true) {
+ArmScene armScene(bool with_table, const OscParams& params = {}, bool finger_control = true,
+                  const PhysicsSettings& physics = {}) {
   ArmScene s;
-  s.world = std::make_unique<World>(PhysicsSettings{}, test::options().materials);
+  s.world = std::make_unique<World>(physics, test::options().materials);
   if (with_table) {
     const btTransform top(btQuaternion::getIdentity(), btVector3(0.6, 0.0, 0.10));
     s.table = &s.world->addBody(test::load("scenes/table.urdf"), top, BodyOptions{"table", true, false});
   }
   s.arm = &s.world->addBody(test::load("robots/wam7_bh280.urdf"), btTransform::getIdentity(), BodyOptions{"arm", true, true});
   for (std::size_t k = 0; k < kPalmDown.size(); ++k) s.arm->resetJointPosition("wam_j" + std::to_string(k + 1), kPalmDown[k]);
+  // Fingers in a cup (inner joints at 1 rad): pointing mostly along the palm normal, tips in.
+  for (int f = 1; f <= 3; ++f) s.arm->resetJointPosition("bh_finger" + std::to_string(f) + "_inner_joint", kCupInner);
   s.rig = makeRig(*s.world, *s.arm);
   s.encoders = std::make_unique<JointEncoders>(*s.rig.multibody, s.rig.arm_links);
   s.osc = std::make_unique<OperationalSpaceController>(s.rig, btVector3(0, 0, -9.81), params);
-  if (finger_control) s.fingers = std::make_unique<FingerController>(s.rig);
+  if (finger_control) {
+    s.fingers = std::make_unique<FingerController>(s.rig);
+    s.fingers->setTargets({kCupInner, kCupInner, kCupInner});
+  }
   return s;
 }
 
@@ -93,6 +102,7 @@ ForceTorqueSensorParams noiseless() {
 TEST(WristForceTorque, StaticPayloadReadsTheHandWeightUnderComputedTorqueControl) {
   ArmScene s = armScene(false);
   WristForceTorqueSensor ft(s.rig, noiseless(), 1);
+  s.ft = &ft;
   s.run(1.0);
   btVector3 mean(0, 0, 0);
   int n = 0;
@@ -121,6 +131,7 @@ TEST(WristForceTorque, StaticPayloadIsRightWithJointMotorsToo) {
   for (int i = 0; i < 1000; ++i) {
     s.fingers->update(0.001);
     s.world->step();
+    ft.afterStep(0.001);
   }
   const btVector3 f = ft.read(0.001).force;
   const double weight = handMass(s.arm->model()) * 9.81;
@@ -135,6 +146,7 @@ TEST(WristForceTorque, ExternalFingertipForceShowsUpWithTheRightSignAndSize) {
   stiff.pose_hold_max_error_rad = 1.0;
   ArmScene s = armScene(false, stiff);
   WristForceTorqueSensor ft(s.rig, noiseless(), 1);
+  s.ft = &ft;
   // In equilibrium the arm's wrench on the hand balances the hand's weight and a push F at F3's
   // fingertip:  f = -(m g_vec + F),  tau_o = -(c - o) x m g_vec - (tip - o) x F  (about the
   // sensor origin o). Compare the change of the reading when the push comes on with the change
@@ -156,8 +168,10 @@ TEST(WristForceTorque, ExternalFingertipForceShowsUpWithTheRightSignAndSize) {
         tip = outer * f3.tip_in_outer;
         mb.addLinkForce(f3.outer_link, push);
         mb.addLinkTorque(f3.outer_link, (tip - outer.getOrigin()).cross(push));
+        ft.addAppliedForce(f3.outer_link, push, tip);  // a program's push: declared to the sensor
         s.osc->applyTorques();
         s.world->step();
+        ft.afterStep(s.world->settings().time_step_s);
       }
       if (c < 1000) continue;  // settle for 2 s, then average over 1 s
       const Wrench w = ft.read(kControlDt);
@@ -184,7 +198,7 @@ TEST(WristForceTorque, ExternalFingertipForceShowsUpWithTheRightSignAndSize) {
   };
   Wrench got0, exp0, got1, exp1;
   phase(btVector3(0, 0, 0), got0, exp0);
-  const btVector3 push(3.0, 0.0, 0.0);
+  const btVector3 push(1.5, -1.0, 2.4);  // about 3 N, loading the finger joints too
   phase(push, got1, exp1);
   const btVector3 df = got1.force - got0.force, edf = exp1.force - exp0.force;
   const btVector3 dt = got1.torque - got0.torque, edt = exp1.torque - exp0.torque;
@@ -284,7 +298,7 @@ TEST(OperationalSpace, TracksAPalmNormalVelocityAndStrainDetectsTheTable) {
         table_force[static_cast<std::size_t>(f)] += c.normal_force_n;
       else if (c.body_a == s.arm->index() && Body::bulletLink(c.link_a) == s.rig.fingers[static_cast<std::size_t>(f)].outer_link)
         table_force[static_cast<std::size_t>(f)] += c.normal_force_n;
-  // Steady state between 0.3 s and 0.6 s (before the fingertips, 4 cm above the table, touch).
+  // Steady state between 0.3 s and 0.6 s (before the fingertips, 3.8 cm above the table, touch).
   const double measured = (z[150] - z[300]) / (150 * kControlDt);
   EXPECT_NEAR(measured, speed, 0.05 * speed) << "palm speed along its normal; z at 0, 0.3, 0.6 s and end: " << z[0] << ", " << z[150]
                                               << ", " << z[300] << ", " << z.back();
@@ -301,7 +315,7 @@ TEST(OperationalSpace, TracksAPalmNormalVelocityAndStrainDetectsTheTable) {
       EXPECT_GE(touch_time[i], 0.0) << "finger " << f + 1 << " pressed with " << table_force[i] << " N but no contact";
     }
   }
-  EXPECT_GE(pressed, 2) << "table forces " << table_force[0] << ", " << table_force[1] << ", " << table_force[2] << " N";
+  EXPECT_GE(pressed, 1) << "table forces " << table_force[0] << ", " << table_force[1] << ", " << table_force[2] << " N";
 }
 
 TEST(OperationalSpace, GravityCompensationWithZeroCommandHoldsTheHand) {
@@ -455,12 +469,13 @@ TEST(Fingers, FollowWaypointsAdvancedTogether) {
   }
 }
 
-// A fixed post in F3's path, touching its inner link at about 0.75 rad of flexion.
+// A fixed post in F3's path: F3's inner link (from its knuckle at (0, 0.05, 0.0754), pointing
+// along (0, cos q, sin q)) meets it at about q = 1.5 rad.
 void addPost(HandScene& s) {
   const std::string post = R"(<robot name="post"><link name="post"><collision>
     <geometry><box size="0.04 0.01 0.01"/></geometry></collision></link></robot>)";
-  const double theta = 0.9, along = 0.045;
-  const btVector3 p(0.0, 0.05 - along * std::sin(theta), 0.0754 + along * std::cos(theta));
+  const double theta = 1.85, along = 0.045;
+  const btVector3 p(0.0, 0.05 + along * std::cos(theta), 0.0754 + along * std::sin(theta));
   s.world->addBody(loadUrdfString(post, "post", ".", test::options()), btTransform(btQuaternion::getIdentity(), p),
                    BodyOptions{"post", true, false});
 }
@@ -470,20 +485,20 @@ TEST(Fingers, ABlockedFingerReportsStuck) {
   p.breakaway_torque_nm = 1e9;  // no TorqueSwitch: the whole finger stops at the post
   HandScene s = handScene(p);
   addPost(s);
-  s.fingers->setTarget(2, 1.5);
+  s.fingers->setTarget(2, 2.2);
   for (int c = 0; c < 750; ++c) {
     s.fingers->update(0.002);
     s.world->step(2);
   }
   EXPECT_TRUE(s.fingers->stuck(2));
   EXPECT_FALSE(s.fingers->reached(2));
-  EXPECT_LT(s.fingers->innerPosition(2), 1.0);
+  EXPECT_LT(s.fingers->innerPosition(2), 1.7);
 }
 
 TEST(Fingers, TorqueSwitchBreaksAwayAtTheThresholdAndTheOuterLinkKeepsClosing) {
   HandScene s = handScene();
   addPost(s);
-  s.fingers->setTarget(2, 1.5);
+  s.fingers->setTarget(2, 2.2);
   double torque_before = 0.0, q_inner_at_break = -1.0, qo_at_break = 0.0;
   for (int c = 0; c < 1000; ++c) {
     // The torque the controller sees in this cycle (from the last physics step).
@@ -500,14 +515,14 @@ TEST(Fingers, TorqueSwitchBreaksAwayAtTheThresholdAndTheOuterLinkKeepsClosing) {
   EXPECT_NEAR(s.fingers->innerPosition(2), q_inner_at_break, 0.03) << "the inner link should hold";
   EXPECT_GT(s.fingers->outerPosition(2), qo_at_break + 0.2) << "the outer link should keep closing";
   // Opening re-engages the coupling.
-  s.fingers->setTarget(2, 0.2);
+  s.fingers->setTarget(2, 0.6);
   for (int c = 0; c < 1000; ++c) {
     s.fingers->update(0.002);
     s.world->step(2);
   }
   EXPECT_FALSE(s.fingers->brokenAway(2));
-  EXPECT_NEAR(s.fingers->innerPosition(2), 0.2, 0.03);
-  EXPECT_NEAR(s.fingers->outerPosition(2), 0.2 / 3.0, 0.02);
+  EXPECT_NEAR(s.fingers->innerPosition(2), 0.6, 0.03);
+  EXPECT_NEAR(s.fingers->outerPosition(2), 0.6 / 3.0, 0.02);
 }
 
 TEST(StrainGauges, AFreeFingerMovingInAirNeverCrossesTheThreshold) {

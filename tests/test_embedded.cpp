@@ -69,6 +69,7 @@ TEST(Embedding, SensorsAndOperationalSpaceControlOnAHandBuiltMultibody) {
     for (int k = 0; k < 2; ++k) {
       osc.applyTorques();
       world.stepSimulation(0.001, 0, 0.001);
+      ft.afterStep(0.001);
     }
     worst = std::max(worst, (osc.controlFramePose(encoders.positions()).getOrigin() - start).length());
   }

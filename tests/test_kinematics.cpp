@@ -70,26 +70,25 @@ TEST(WamKinematics, MultibodyFramesMatchDhAtRandomConfigurations) {
   }
 }
 
-TEST(HandKinematics, FingertipsOfTheOpenHandPointAlongThePalmNormal) {
+TEST(HandKinematics, OpenFingersLieFlatAndNinetyDegreesPointAlongThePalmNormal) {
   const auto model = test::load("robots/bh280.urdf");
   World world(PhysicsSettings{}, test::options().materials);
   Body& hand = world.addBody(model, btTransform::getIdentity(), BodyOptions{"hand", true, true});
-  for (int f = 1; f <= 3; ++f) {
-    const btVector3 tip = hand.framePose("bh_finger" + std::to_string(f) + "_tip").getOrigin();
-    // Open hand: tips beyond the palm surface (z = 0.08 m), leaning inward by the outer offset.
-    EXPECT_GT(tip.z(), 0.08 + 0.07) << "finger " << f;
-  }
-  // F3 sits on +y, F1 and F2 on -y, mirror images in x.
+  // Fully open (all joints 0): fingers flat and radially outward, F3 on +y, F1 and F2 on -y.
   const btVector3 t1 = hand.framePose("bh_finger1_tip").getOrigin();
   const btVector3 t2 = hand.framePose("bh_finger2_tip").getOrigin();
   const btVector3 t3 = hand.framePose("bh_finger3_tip").getOrigin();
-  EXPECT_GT(t3.y(), 0.0);
-  EXPECT_LT(t1.y(), 0.0);
+  EXPECT_GT(t3.y(), 0.12);
+  EXPECT_LT(t1.y(), -0.12);
   EXPECT_NEAR(t1.x(), -t2.x(), 1e-12);
   EXPECT_NEAR(t1.y(), t2.y(), 1e-12);
-  // Closing the inner joint moves F1's tip toward the palm centre (+y).
-  hand.resetJointPosition("bh_finger1_inner_joint", 1.0);
-  EXPECT_GT(hand.framePose("bh_finger1_tip").getOrigin().y(), t1.y() + 0.03);
+  EXPECT_LT(t3.z(), 0.08 + 0.04) << "open fingers stay near the palm plane (only the 42 deg tip bend rises)";
+  // At 90 deg the inner links point along the palm normal; the tips lean inward past it.
+  for (int f = 1; f <= 3; ++f) hand.resetJointPosition("bh_finger" + std::to_string(f) + "_inner_joint", M_PI / 2);
+  const btTransform inner3 = hand.framePose("bh_finger3_inner");
+  EXPECT_NEAR(inner3.getBasis().getColumn(2).z(), 1.0, 1e-9) << "inner link along +z";
+  EXPECT_GT(hand.framePose("bh_finger3_tip").getOrigin().z(), 0.08 + 0.07);
+  EXPECT_LT(std::fabs(hand.framePose("bh_finger3_tip").getOrigin().y()), 0.01) << "the tip bends in over the palm centre";
 }
 
 }  // namespace

@@ -300,8 +300,8 @@
   <link name="bh_finger1_inner">
     <inertial>
       <origin xyz="0 0 0.035" rpy="0 0 0"/>
-      <mass value="0.079"/>
-      <inertia ixx="3.423333333e-05" ixy="0" ixz="0" iyy="3.423333333e-05" iyz="0" izz="3.95e-06"/>
+      <mass value="0.099"/>
+      <inertia ixx="4.29e-05" ixy="0" ixz="0" iyy="4.29e-05" iyz="0" izz="4.95e-06"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -318,17 +318,17 @@
   </link>
   <link name="bh_finger1_outer">
     <inertial>
-      <origin xyz="0 -0.01739739577 0.01932176546" rpy="0 0 0"/>
-      <mass value="0.05"/>
-      <inertia ixx="1.227916667e-05" ixy="0" ixz="0" iyy="7.688009475e-06" iyz="5.098996634e-06" izz="6.616157191e-06"/>
+      <origin xyz="0 0.01739739577 0.01932176546" rpy="0 0 0"/>
+      <mass value="0.03"/>
+      <inertia ixx="7.3675e-06" ixy="0" ixz="0" iyy="4.612805685e-06" iyz="-3.059397981e-06" izz="3.969694315e-06"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0.7330382858 0 0"/>
+      <origin xyz="0 0 0" rpy="-0.7330382858 0 0"/>
       <geometry><mesh filename="meshes/bh280_outer_link.obj"/></geometry>
       <material name="bh_rubber"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0" rpy="0.7330382858 0 0"/>
+      <origin xyz="0 0 0" rpy="-0.7330382858 0 0"/>
       <geometry><mesh filename="meshes/bh280_outer_link.obj"/></geometry>
     </collision>
     <contact>
@@ -358,8 +358,8 @@
   <link name="bh_finger2_inner">
     <inertial>
       <origin xyz="0 0 0.035" rpy="0 0 0"/>
-      <mass value="0.079"/>
-      <inertia ixx="3.423333333e-05" ixy="0" ixz="0" iyy="3.423333333e-05" iyz="0" izz="3.95e-06"/>
+      <mass value="0.099"/>
+      <inertia ixx="4.29e-05" ixy="0" ixz="0" iyy="4.29e-05" iyz="0" izz="4.95e-06"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -376,17 +376,17 @@
   </link>
   <link name="bh_finger2_outer">
     <inertial>
-      <origin xyz="0 -0.01739739577 0.01932176546" rpy="0 0 0"/>
-      <mass value="0.05"/>
-      <inertia ixx="1.227916667e-05" ixy="0" ixz="0" iyy="7.688009475e-06" iyz="5.098996634e-06" izz="6.616157191e-06"/>
+      <origin xyz="0 0.01739739577 0.01932176546" rpy="0 0 0"/>
+      <mass value="0.03"/>
+      <inertia ixx="7.3675e-06" ixy="0" ixz="0" iyy="4.612805685e-06" iyz="-3.059397981e-06" izz="3.969694315e-06"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0.7330382858 0 0"/>
+      <origin xyz="0 0 0" rpy="-0.7330382858 0 0"/>
       <geometry><mesh filename="meshes/bh280_outer_link.obj"/></geometry>
       <material name="bh_rubber"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0" rpy="0.7330382858 0 0"/>
+      <origin xyz="0 0 0" rpy="-0.7330382858 0 0"/>
       <geometry><mesh filename="meshes/bh280_outer_link.obj"/></geometry>
     </collision>
     <contact>
@@ -397,8 +397,8 @@
   <link name="bh_finger3_inner">
     <inertial>
       <origin xyz="0 0 0.035" rpy="0 0 0"/>
-      <mass value="0.079"/>
-      <inertia ixx="3.423333333e-05" ixy="0" ixz="0" iyy="3.423333333e-05" iyz="0" izz="3.95e-06"/>
+      <mass value="0.099"/>
+      <inertia ixx="4.29e-05" ixy="0" ixz="0" iyy="4.29e-05" iyz="0" izz="4.95e-06"/>
     </inertial>
     <visual>
       <origin xyz="0 0 0" rpy="0 0 0"/>
@@ -415,17 +415,17 @@
   </link>
   <link name="bh_finger3_outer">
     <inertial>
-      <origin xyz="0 -0.01739739577 0.01932176546" rpy="0 0 0"/>
-      <mass value="0.05"/>
-      <inertia ixx="1.227916667e-05" ixy="0" ixz="0" iyy="7.688009475e-06" iyz="5.098996634e-06" izz="6.616157191e-06"/>
+      <origin xyz="0 0.01739739577 0.01932176546" rpy="0 0 0"/>
+      <mass value="0.03"/>
+      <inertia ixx="7.3675e-06" ixy="0" ixz="0" iyy="4.612805685e-06" iyz="-3.059397981e-06" izz="3.969694315e-06"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0.7330382858 0 0"/>
+      <origin xyz="0 0 0" rpy="-0.7330382858 0 0"/>
       <geometry><mesh filename="meshes/bh280_outer_link.obj"/></geometry>
       <material name="bh_rubber"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0" rpy="0.7330382858 0 0"/>
+      <origin xyz="0 0 0" rpy="-0.7330382858 0 0"/>
       <geometry><mesh filename="meshes/bh280_outer_link.obj"/></geometry>
     </collision>
     <contact>
@@ -448,7 +448,7 @@
   <joint name="bh_finger1_inner_joint" type="revolute">
     <parent link="bh_finger1_knuckle"/>
     <child link="bh_finger1_inner"/>
-    <origin xyz="0 -0.05 0.0339" rpy="0 0 0"/>
+    <origin xyz="0 -0.05 0.0339" rpy="1.570796327 0 0"/>
     <axis xyz="-1 0 0"/>
     <limit lower="0" upper="2.443460953" effort="1.5" velocity="2.5"/>
   </joint>
@@ -463,7 +463,7 @@
   <joint name="bh_finger1_tip_joint" type="fixed">
     <parent link="bh_finger1_outer"/>
     <child link="bh_finger1_tip"/>
-    <origin xyz="0 -0.03479479153 0.03864353092" rpy="0.7330382858 0 0"/>
+    <origin xyz="0 0.03479479153 0.03864353092" rpy="-0.7330382858 0 0"/>
   </joint>
   <joint name="bh_finger2_spread_joint" type="revolute">
     <parent link="bh_base"/>
@@ -476,7 +476,7 @@
   <joint name="bh_finger2_inner_joint" type="revolute">
     <parent link="bh_finger2_knuckle"/>
     <child link="bh_finger2_inner"/>
-    <origin xyz="0 -0.05 0.0339" rpy="0 0 0"/>
+    <origin xyz="0 -0.05 0.0339" rpy="1.570796327 0 0"/>
     <axis xyz="-1 0 0"/>
     <limit lower="0" upper="2.443460953" effort="1.5" velocity="2.5"/>
   </joint>
@@ -491,12 +491,12 @@
   <joint name="bh_finger2_tip_joint" type="fixed">
     <parent link="bh_finger2_outer"/>
     <child link="bh_finger2_tip"/>
-    <origin xyz="0 -0.03479479153 0.03864353092" rpy="0.7330382858 0 0"/>
+    <origin xyz="0 0.03479479153 0.03864353092" rpy="-0.7330382858 0 0"/>
   </joint>
   <joint name="bh_finger3_inner_joint" type="revolute">
     <parent link="bh_base"/>
     <child link="bh_finger3_inner"/>
-    <origin xyz="0 0.05 0.0754" rpy="0 0 3.141592654"/>
+    <origin xyz="0 0.05 0.0754" rpy="1.570796327 0 3.141592654"/>
     <axis xyz="-1 0 0"/>
     <limit lower="0" upper="2.443460953" effort="1.5" velocity="2.5"/>
   </joint>
@@ -511,7 +511,7 @@
   <joint name="bh_finger3_tip_joint" type="fixed">
     <parent link="bh_finger3_outer"/>
     <child link="bh_finger3_tip"/>
-    <origin xyz="0 -0.03479479153 0.03864353092" rpy="0.7330382858 0 0"/>
+    <origin xyz="0 0.03479479153 0.03864353092" rpy="-0.7330382858 0 0"/>
   </joint>
   <grasplab>
     <disable_collisions link1="wam_base" link2="wam_link2"/>

@@ -60,7 +60,8 @@ struct OperationalSpaceController::Impl {
   std::unique_ptr<KDL::ChainJntToJacSolver> jac;
   std::unique_ptr<KDL::ChainFkSolverPos_recursive> fk;
   KDL::Vector gravity_base;
-  Twist command;            // base frame
+  Twist target;             // commanded twist, base frame
+  Twist command;            // rate-limited toward target, base frame
   std::vector<double> extra_null;
   btTransform reference;    // control frame in base, integrated command
   std::vector<double> prev_qdot_d;
@@ -159,6 +160,7 @@ void OperationalSpaceController::reset(const std::vector<double>& q) {
   Impl& s = *impl_;
   s.reference = s.controlInBase(q);
   s.command = Twist{};
+  s.target = Twist{};
   s.have_prev = false;
   std::fill(qdot_d_.begin(), qdot_d_.end(), 0.0);
 }
@@ -167,10 +169,10 @@ void OperationalSpaceController::setHandTwist(const Twist& twist, TwistFrame fra
   Impl& s = *impl_;
   if (frame == TwistFrame::World) {
     const btMatrix3x3 r = s.world_T_base.getBasis().transpose();
-    s.command = Twist{r * twist.linear, r * twist.angular};
+    s.target = Twist{r * twist.linear, r * twist.angular};
   } else {
     const btMatrix3x3 r = s.reference.getBasis();  // palm axes (of the reference pose) in base
-    s.command = Twist{r * twist.linear, r * twist.angular};
+    s.target = Twist{r * twist.linear, r * twist.angular};
   }
 }
 
@@ -200,6 +202,9 @@ const std::vector<double>& OperationalSpaceController::update(const std::vector<
   s.fk->JntToCart(qa, pose);
   const btTransform actual = toBullet(pose);
 
+  // Rate-limit the command toward the target.
+  s.command.linear += clampLength(s.target.linear - s.command.linear, s.params.max_linear_acceleration_mps2 * dt_s);
+  s.command.angular += clampLength(s.target.angular - s.command.angular, s.params.max_angular_acceleration_radps2 * dt_s);
   // Integrate the command into the reference pose and correct drift toward it (saturated).
   s.reference.getOrigin() += s.command.linear * dt_s;
   const double w = s.command.angular.length();

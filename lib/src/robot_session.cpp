@@ -147,6 +147,7 @@ void RobotSession::advance() {
   for (int s = 0; s < steps; ++s) {
     arm_->applyTorques();
     world_.step();
+    ft_->afterStep(world_.settings().time_step_s);
   }
 }
 

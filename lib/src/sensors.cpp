@@ -3,7 +3,8 @@
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
-#include <BulletDynamics/Featherstone/btMultiBodyJointFeedback.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+#include <BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
 
 #include <algorithm>
 #include <cmath>
@@ -12,16 +13,6 @@
 namespace grasplab {
 
 namespace {
-
-// Wrench the parent exerts on `link` (Bullet: linear in m_topVec, angular in m_bottomVec, in the
-// link's principal frame, about its centre of mass), moved to `frame` (in that principal frame).
-Wrench feedbackIn(const btMultiBodyJointFeedback& fb, const btTransform& frame) {
-  const btVector3 f = fb.m_reactionForces.getLinear();
-  const btVector3 t_com = fb.m_reactionForces.getAngular();
-  const btVector3 t_origin = t_com - frame.getOrigin().cross(f);  // about the frame origin
-  const btMatrix3x3 to_frame = frame.getBasis().transpose();
-  return Wrench{to_frame * f, to_frame * t_origin};
-}
 
 double quantize(double v, double step) { return step > 0 ? step * std::round(v / step) : v; }
 double clampAbs(double v, double limit) { return std::max(-limit, std::min(limit, v)); }
@@ -32,18 +23,92 @@ double clampAbs(double v, double limit) { return std::max(-limit, std::min(limit
 
 WristForceTorqueSensor::WristForceTorqueSensor(const HandArmRig& rig, const ForceTorqueSensorParams& params,
                                                std::uint64_t seed)
-    : multibody_(rig.multibody), link_(rig.wrist_sensor_link), sensor_in_link_(rig.sensor_in_link), params_(params),
-      noise_(deriveSeed(seed, "wrist_ft")), feedback_(std::make_unique<btMultiBodyJointFeedback>()) {
-  if (!multibody_ || link_ < 0) throw std::invalid_argument("WristForceTorqueSensor: the rig names no sensor link");
-  if (multibody_->getLink(link_).m_jointFeedback) throw std::invalid_argument("WristForceTorqueSensor: the link already has joint feedback");
-  multibody_->getLink(link_).m_jointFeedback = feedback_.get();
+    : multibody_(rig.multibody), world_(rig.world), link_(rig.wrist_sensor_link), sensor_in_link_(rig.sensor_in_link),
+      params_(params), noise_(deriveSeed(seed, "wrist_ft")) {
+  if (!multibody_ || !world_ || link_ < 0) throw std::invalid_argument("WristForceTorqueSensor: the rig names no sensor link or world");
+  const int n = multibody_->getNumLinks();
+  in_hand_.assign(static_cast<std::size_t>(n), false);
+  for (int l = 0; l < n; ++l) {
+    int a = l;
+    while (a >= 0 && a != link_) a = multibody_->getParent(a);
+    if (a == link_) {
+      in_hand_[static_cast<std::size_t>(l)] = true;
+      hand_links_.push_back(l);
+    }
+  }
+  std::vector<btVector3> w(static_cast<std::size_t>(n + 1)), v(static_cast<std::size_t>(n + 1));
+  multibody_->compTreeLinkVelocities(w.data(), v.data());
+  prev_w_ = w;
+  prev_v_ = v;
+  afterStep(0.0);
 }
 
-WristForceTorqueSensor::~WristForceTorqueSensor() {
-  if (multibody_->getLink(link_).m_jointFeedback == feedback_.get()) multibody_->getLink(link_).m_jointFeedback = nullptr;
+void WristForceTorqueSensor::addAppliedForce(int link, const btVector3& force_world, const btVector3& point_world) {
+  applied_.push_back(Applied{link, force_world, point_world});
 }
 
-Wrench WristForceTorqueSensor::trueWrench() const { return feedbackIn(*feedback_, sensor_in_link_); }
+void WristForceTorqueSensor::afterStep(double dt_s) {
+  btMultiBody& mb = *multibody_;
+  const int n = mb.getNumLinks();
+  std::vector<btVector3> w(static_cast<std::size_t>(n + 1)), v(static_cast<std::size_t>(n + 1));
+  mb.compTreeLinkVelocities(w.data(), v.data());  // index 0: base; link l at l + 1; world frame
+  btAlignedObjectArray<btQuaternion> sq;
+  btAlignedObjectArray<btVector3> sm;
+  mb.forwardKinematics(sq, sm);
+  const btVector3 g = world_->getGravity();
+  const btTransform sensor = mb.getLink(link_).m_cachedWorldTransform * sensor_in_link_;
+  const btVector3 o = sensor.getOrigin();
+  // Rate of change of the hand's momentum and angular momentum about o, less gravity.
+  btVector3 force(0, 0, 0), torque(0, 0, 0);
+  for (int l : hand_links_) {
+    const btMultibodyLink& link = mb.getLink(l);
+    const std::size_t k = static_cast<std::size_t>(l + 1);
+    const btVector3 a = dt_s > 0 ? (v[k] - prev_v_[k]) / dt_s : btVector3(0, 0, 0);
+    const btVector3 alpha = dt_s > 0 ? (w[k] - prev_w_[k]) / dt_s : btVector3(0, 0, 0);
+    const btMatrix3x3& r = link.m_cachedWorldTransform.getBasis();
+    const btMatrix3x3 inertia = r.scaled(link.m_inertiaLocal) * r.transpose();
+    const btVector3 c = link.m_cachedWorldTransform.getOrigin();
+    const btVector3 f = link.m_mass * (a - g);
+    force += f;
+    torque += (c - o).cross(f) + inertia * alpha + w[k].cross(inertia * w[k]);
+  }
+  // Less the external forces on the hand: contacts with anything outside it, and declared pushes.
+  if (dt_s > 0) {
+    btDispatcher* dispatcher = world_->getDispatcher();
+    for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
+      const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
+      const auto* a = btMultiBodyLinkCollider::upcast(manifold->getBody0());
+      const auto* b = btMultiBodyLinkCollider::upcast(manifold->getBody1());
+      const bool a_hand = a && a->m_multiBody == multibody_ && a->m_link >= 0 && in_hand_[static_cast<std::size_t>(a->m_link)];
+      const bool b_hand = b && b->m_multiBody == multibody_ && b->m_link >= 0 && in_hand_[static_cast<std::size_t>(b->m_link)];
+      if (a_hand == b_hand) continue;  // not touching the hand, or inside it
+      for (int p = 0; p < manifold->getNumContacts(); ++p) {
+        const btManifoldPoint& pt = manifold->getContactPoint(p);
+        // Impulses act on body A along +normal and +friction directions, on B opposite.
+        btVector3 impulse = pt.m_appliedImpulse * pt.m_normalWorldOnB + pt.m_appliedImpulseLateral1 * pt.m_lateralFrictionDir1 +
+                            pt.m_appliedImpulseLateral2 * pt.m_lateralFrictionDir2;
+        btVector3 at = pt.getPositionWorldOnA();
+        if (b_hand) {
+          impulse = -impulse;
+          at = pt.getPositionWorldOnB();
+        }
+        const btVector3 f = impulse / dt_s;
+        force -= f;
+        torque -= (at - o).cross(f);
+      }
+    }
+  }
+  for (const Applied& ap : applied_) {
+    if (ap.link < 0 || ap.link >= n || !in_hand_[static_cast<std::size_t>(ap.link)]) continue;
+    force -= ap.force;
+    torque -= (ap.point - o).cross(ap.force);
+  }
+  applied_.clear();
+  prev_v_ = v;
+  prev_w_ = w;
+  const btMatrix3x3 to_sensor = sensor.getBasis().transpose();
+  true_wrench_ = Wrench{to_sensor * force, to_sensor * torque};
+}
 
 Wrench WristForceTorqueSensor::read(double dt_s) {
   Wrench w = trueWrench();

@@ -38,6 +38,7 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
         real("attractive_force_n", 3.0, 0.0, 30.0, "N", "F_t: fingertip push the hand settles at; drives the approach in free space"),
         real("force_gain_mps_per_n", 0.01, 0.0, 0.2, "m/s/N", "K_fp: compliant velocity per newton of force error"),
         real("deadband_n", 0.5, 0.0, 10.0, "N", "force errors smaller than this give no motion"),
+        real("force_filter_hz", 10.0, 0.0, 250.0, "Hz", "first-order low-pass on the wrist force (0: none)"),
         real("max_speed_mps", 0.05, 0.001, 0.5, "m/s", "limit on the compliant velocity along the palm normal"),
         real("angular_speed_radps", 0.25, 0.0, 3.0, "rad/s", "rotation speed about the control axis"),
         real("timeout_s", 10.0, 0.1, 300.0, "s", "landing_timeout after this long"),
@@ -53,6 +54,7 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
     attractive_ = p.get("attractive_force_n");
     gain_ = p.get("force_gain_mps_per_n");
     deadband_ = p.get("deadband_n");
+    filter_hz_ = p.get("force_filter_hz");
     max_speed_ = p.get("max_speed_mps");
     angular_speed_ = p.get("angular_speed_radps");
     timeout_ = p.get("timeout_s");
@@ -65,10 +67,11 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
       touch_time_[static_cast<std::size_t>(f)] = -1.0;
     }
     force_ref_ = frame.wristForcePalm();
+    filtered_n_ = 0.0;
     order_.clear();
   }
 
-  grasplab::plugin::Status update(const grasplab::plugin::SensorFrame& frame, double, grasplab::plugin::Command& command) override {
+  grasplab::plugin::Status update(const grasplab::plugin::SensorFrame& frame, double dt, grasplab::plugin::Command& command) override {
     std::array<bool, 3> contact{};
     for (int f = 0; f < 3; ++f) {
       const std::size_t i = static_cast<std::size_t>(f);
@@ -90,7 +93,9 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
     }
     const Vec3 n(0, 0, 1);  // palm normal, palm frame
     const double f_n = (frame.wristForcePalm() - force_ref_).dot(n);
-    const double v = std::clamp(gain_ * deadband(attractive_ - f_n, deadband_), -max_speed_, max_speed_);
+    const double alpha = filter_hz_ > 0 ? 1.0 - std::exp(-2.0 * M_PI * filter_hz_ * dt) : 1.0;
+    filtered_n_ += alpha * (f_n - filtered_n_);
+    const double v = std::clamp(gain_ * deadband(attractive_ - filtered_n_, deadband_), -max_speed_, max_speed_);
     const std::array<Vec3, 3> tips{frame.fingertip(0), frame.fingertip(1), frame.fingertip(2)};
     const grasplab::landing::ControlAxis a = grasplab::landing::controlAxis(tips, contact, n);
     const Vec3 omega = a.rotate ? Vec3(angular_speed_ * a.axis) : Vec3::Zero();
@@ -110,6 +115,7 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
   }
 
   double threshold_ = 50, attractive_ = 3, gain_ = 0.01, deadband_ = 0.5, max_speed_ = 0.05, angular_speed_ = 0.25, timeout_ = 10;
+  double filter_hz_ = 10, filtered_n_ = 0;
   int debounce_ = 2;
   std::array<int, 3> strain_ref_{}, seen_{};
   std::array<double, 3> touch_time_{};

@@ -33,6 +33,10 @@ struct OscParams {
   double pose_hold_max_error_m = 0.003;  // the correction saturates here (no wind-up)
   double pose_hold_max_error_rad = 0.03;
   double max_qddot_radps2 = 50.0;        // clamp on the differentiated qdot_d
+  // The commanded twist is reached at most this quickly (a step in the command would shake the
+  // hand and show up as inertial force at the wrist sensor).
+  double max_linear_acceleration_mps2 = 0.5;
+  double max_angular_acceleration_radps2 = 4.0;
 };
 
 class OperationalSpaceController {

@@ -39,26 +39,47 @@ struct ForceTorqueSensorParams {
 
 // The wrench the arm side exerts on the hand side across the F/T joint, in the sensor frame
 // (the joint's frame on the hand-side link), about the sensor origin.
+//
+// It is measured by Newton-Euler on the hand (every link beyond the sensor): the arm's wrench is
+// what, with gravity and the contact forces on those links, produces their accelerations over the
+// last step. Bullet's own joint feedback is not used: in 3.24 it counts addJointTorque twice and
+// leaves out the joint-space constraints (motors, couplings) that hold the fingers. Call
+// afterStep() after every physics step (RobotSession does); forces a program adds directly to hand
+// links with addLinkForce are not seen, as a real sensor would not see a force that does not exist.
 class WristForceTorqueSensor {
  public:
   WristForceTorqueSensor(const HandArmRig& rig, const ForceTorqueSensorParams& params, std::uint64_t seed);
-  ~WristForceTorqueSensor();
   WristForceTorqueSensor(const WristForceTorqueSensor&) = delete;
   WristForceTorqueSensor& operator=(const WristForceTorqueSensor&) = delete;
 
-  // Ground truth from the last physics step (joint feedback), no sensor effects.
-  Wrench trueWrench() const;
+  // Updates the ground-truth wrench from the step just taken (`dt_s`, s). Forces added to the
+  // hand with addLinkForce for that step can be passed in `applied` (world frame, at link COMs).
+  void afterStep(double dt_s);
+  // Declares an external force applied to a hand link during the coming step (test rigs, pushes
+  // by a program): world frame, N, at `point_world`.
+  void addAppliedForce(int link, const btVector3& force_world, const btVector3& point_world);
+  // Ground truth from the last step, no sensor effects.
+  Wrench trueWrench() const { return true_wrench_; }
   // One reading as the hardware gives it; `dt_s` is the time since the last reading (filter).
   Wrench read(double dt_s);
   const ForceTorqueSensorParams& params() const { return params_; }
 
  private:
+  struct Applied {
+    int link;
+    btVector3 force, point;
+  };
   btMultiBody* multibody_;
+  btMultiBodyDynamicsWorld* world_;
   int link_;
   btTransform sensor_in_link_;
+  std::vector<int> hand_links_;       // the sensor link and its descendants
+  std::vector<bool> in_hand_;         // per Bullet link
+  std::vector<btVector3> prev_v_, prev_w_;  // link COM velocities after the previous step, world
+  std::vector<Applied> applied_;
   ForceTorqueSensorParams params_;
   RandomStream noise_;
-  std::unique_ptr<btMultiBodyJointFeedback> feedback_;
+  Wrench true_wrench_;
   Wrench filtered_;
   bool has_filtered_ = false;
 };

@@ -1,0 +1,90 @@
+// A table, the WAM + BH8-280 and (optionally) an object, with a RobotSession: the scene the
+// primitive tests run in.
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "grasplab/ground_truth.hpp"
+#include "grasplab/hand_kinematics.hpp"
+#include "grasplab/plugin_host.hpp"
+#include "grasplab/robot_session.hpp"
+#include "grasplab/scene.hpp"
+#include "test_support.hpp"
+
+namespace grasplab::test {
+
+// Palm pointing straight down at about (0.56, 0, 0.24) m.
+inline const std::vector<double>& palmDownJoints() {
+  static const std::vector<double> q{0, 0.85, 0, 2.05, 0, 0.241593, 0};
+  return q;
+}
+
+struct TableScene {
+  std::unique_ptr<World> world;
+  Body* table = nullptr;
+  Body* robot = nullptr;
+  Body* object = nullptr;
+  std::unique_ptr<RobotSession> session;
+  btTransform surface;  // table top frame, world
+
+  // The surface at z = 0.10 m under the palm-down pose.
+  explicit TableScene(const SessionParams& params = {}, const std::string& object_name = "") {
+    world = std::make_unique<World>(PhysicsSettings{}, options().materials);
+    table = &world->addBody(load("scenes/table.urdf"), btTransform(btQuaternion::getIdentity(), btVector3(0.75, 0.0, 0.10)),
+                            BodyOptions{"table", true, false});
+    surface = supportSurfaceFrame(*table, 0);
+    robot = &world->addBody(load("robots/wam7_bh280.urdf"), btTransform::getIdentity(), BodyOptions{"robot", true, true});
+    for (std::size_t k = 0; k < palmDownJoints().size(); ++k) robot->resetJointPosition("wam_j" + std::to_string(k + 1), palmDownJoints()[k]);
+    if (!object_name.empty()) {
+      auto model = load("objects/" + object_name + ".urdf");
+      btTransform on_table = surface;
+      on_table.getOrigin() += btVector3(-0.19, 0.0, 0.0);  // under the palm-down pose
+      object = &world->addBody(model, restingPose(*model, 0, on_table), BodyOptions{object_name, false, true});
+    }
+    session = std::make_unique<RobotSession>(*world, *robot, params);
+    Perception p;
+    p.surface_point = surface.getOrigin();
+    p.surface_normal = surface.getBasis().getColumn(2);
+    if (object) p.object_pose = object->rootPose();
+    session->setPerception(p);
+    session->setObject(object);
+  }
+
+  // Places the palm so that the fingertip centres' plane is `hover_m` above the surface, centred
+  // over `above` (world), tilted by `tilt` (applied about the fingertips' centroid).
+  bool launch(const btVector3& above, double yaw, const btQuaternion& tilt, double hover_m, std::string* why = nullptr) {
+    const auto tips = fingertipsInPalm(session->rig());
+    const btVector3 centroid = (tips[0] + tips[1] + tips[2]) / 3.0;
+    const double tip_radius = 0.009;
+    // Palm z points down (into the table); palm x along `yaw`.
+    const btMatrix3x3 down(btQuaternion(btVector3(0, 0, 1), yaw) * btQuaternion(btVector3(1, 0, 0), M_PI));
+    btTransform palm(down, btVector3(0, 0, 0));
+    const btVector3 c_world_offset = palm.getBasis() * centroid;
+    const btVector3 target_centroid(above.x(), above.y(), surface.getOrigin().z() + hover_m + tip_radius);
+    palm.setOrigin(target_centroid - c_world_offset);
+    // Tilt about the centroid.
+    const btTransform about(btQuaternion::getIdentity(), target_centroid);
+    palm = about * btTransform(tilt) * about.inverse() * palm;
+    return session->placePalm(palm, why);
+  }
+
+  double peakFingerForce() const { return measureContactForces(world->bullet(), session->rig()).peak_finger_force_n; }
+};
+
+inline std::shared_ptr<PluginLibrary> builtPlugin(const std::string& name) {
+  static const PluginRegistry registry({GRASPLAB_BUILT_PLUGIN_DIR});
+  auto lib = registry.find(name);
+  if (!lib) throw std::runtime_error("plugin '" + name + "' was not built into " GRASPLAB_BUILT_PLUGIN_DIR);
+  return lib;
+}
+
+inline std::unique_ptr<PrimitiveInstance> makePrimitive(const std::string& name, const std::map<std::string, ParameterValue>& given = {}) {
+  auto lib = builtPlugin(name);
+  std::vector<std::string> problems;
+  const std::vector<double> values = resolveParameters(lib->description(), given, problems);
+  if (!problems.empty()) throw std::runtime_error(problems.front());
+  return std::make_unique<PrimitiveInstance>(lib, values);
+}
+
+}  // namespace grasplab::test

@@ -1,0 +1,77 @@
+// compliant_landing in Bullet: tilted launches, two pre-shapes.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "grasplab/hand_kinematics.hpp"
+#include "grasplab/random.hpp"
+#include "scene_support.hpp"
+
+namespace grasplab {
+namespace {
+
+struct LandingResult {
+  PrimitiveOutcome outcome;
+  int lowest_at_launch = -1;  // 1..3
+  double peak_force_n = 0.0;
+};
+
+LandingResult land(const HandPreshape& preshape, const btQuaternion& tilt) {
+  test::TableScene scene;
+  scene.session->setPreshape(preshape);
+  LandingResult r;
+  std::string why;
+  EXPECT_TRUE(scene.launch(btVector3(0.56, 0.0, 0.0), 0.0, tilt, 0.03, &why)) << why;
+  // Let the arm settle at the launch pose.
+  for (int i = 0; i < 100; ++i) scene.session->advance();
+  // The lowest fingertip at launch (ground truth).
+  double lowest = 1e9;
+  const btTransform palm = scene.session->truePalmPose();
+  const auto tips = fingertipsInPalm(scene.session->rig());
+  for (int f = 0; f < 3; ++f) {
+    const double z = (palm * tips[static_cast<std::size_t>(f)]).z();
+    if (z < lowest) lowest = z, r.lowest_at_launch = f + 1;
+  }
+  auto landing = test::makePrimitive("compliant_landing");
+  r.outcome = runPrimitive(*scene.session, *landing, 15.0, [&](const grasplab_sensor_frame&, const PrimitiveStep&) {
+    r.peak_force_n = std::max(r.peak_force_n, scene.peakFingerForce());
+  });
+  return r;
+}
+
+double metric(const PrimitiveOutcome& o, const std::string& name) {
+  for (const auto& [n, v] : o.metrics)
+    if (n == name) return v;
+  return -1.0;
+}
+
+const HandPreshape kCup{0.0, {1.0, 1.0, 1.0}};  // fingertips 12 cm apart, tips leaning in
+
+TEST(CompliantLanding, FromFiftyTiltedLaunchesAllFingersTouchLowestFirst) {
+  RandomStream rng(2012);
+  int cases = 0;
+  for (int k = 0; k < 50; ++k) {
+    const double heading = rng.uniform(0.0, 2.0 * M_PI);
+    const double angle = rng.uniform(2.0, 10.0) * M_PI / 180.0;  // clear tilts: the lowest finger is well defined
+    const btQuaternion tilt(btVector3(std::cos(heading), std::sin(heading), 0.0), angle);
+    const LandingResult r = land(kCup, tilt);
+    ++cases;
+    EXPECT_EQ(r.outcome.outcome, "succeeded") << "case " << k << " (" << angle * 180 / M_PI << " deg): " << r.outcome.reason;
+    EXPECT_EQ(static_cast<int>(metric(r.outcome, "touch_order_1")), r.lowest_at_launch) << "case " << k;
+    EXPECT_LT(r.peak_force_n, 15.0) << "case " << k;
+  }
+  EXPECT_EQ(cases, 50);
+}
+
+TEST(CompliantLanding, FromTwoPreshapes) {
+  const btQuaternion tilt(btVector3(1, 1, 0).normalized(), 6.0 * M_PI / 180.0);
+  for (const HandPreshape& p : {kCup, HandPreshape{M_PI / 2, {1.0, 1.0, 1.0}}}) {  // cup and T
+    const LandingResult r = land(p, tilt);
+    EXPECT_EQ(r.outcome.outcome, "succeeded") << "spread " << p.spread_rad << ": " << r.outcome.reason;
+    EXPECT_LT(r.peak_force_n, 15.0);
+    EXPECT_GT(metric(r.outcome, "landing_duration_s"), 0.0);
+  }
+}
+
+}  // namespace
+}  // namespace grasplab

@@ -1,0 +1,96 @@
+// The plugin host: discovery, ABI checks, parameter validation, and broken plugins.
+#include <gtest/gtest.h>
+
+#include "scene_support.hpp"
+
+namespace grasplab {
+namespace {
+
+TEST(PluginRegistry, FindsTheBuiltPrimitivesWithTheirParameters) {
+  PluginRegistry registry({GRASPLAB_BUILT_PLUGIN_DIR});
+  auto landing = registry.find("compliant_landing");
+  ASSERT_TRUE(landing) << "compliant_landing not found in " << GRASPLAB_BUILT_PLUGIN_DIR;
+  const PluginDescription& d = landing->description();
+  EXPECT_FALSE(d.version.empty());
+  bool has_threshold = false;
+  for (const PluginParameter& p : d.parameters) {
+    EXPECT_FALSE(p.description.empty()) << p.name;
+    EXPECT_LE(p.min_value, p.default_value) << p.name;
+    EXPECT_GE(p.max_value, p.default_value) << p.name;
+    if (p.name == "strain_threshold_counts") has_threshold = p.default_value == 50.0 && p.unit == "counts";
+  }
+  EXPECT_TRUE(has_threshold) << "the paper's strain threshold of 50 counts";
+  EXPECT_TRUE(d.sensor_channels & GRASPLAB_SENSE_STRAIN);
+  EXPECT_FALSE(d.sensor_channels & GRASPLAB_SENSE_GROUND_TRUTH);
+}
+
+TEST(PluginRegistry, RefusesWrongAbiVersionAndWrongSizeNamingLibraryAndVersions) {
+  PluginRegistry registry({GRASPLAB_TEST_PLUGIN_DIR});
+  EXPECT_FALSE(registry.find("broken_wrong_abi"));
+  EXPECT_FALSE(registry.find("broken_wrong_size"));
+  bool abi = false, size = false;
+  for (const std::string& r : registry.refused()) {
+    if (r.find("grasplab_broken_wrong_abi.so") != std::string::npos && r.find("version 99") != std::string::npos &&
+        r.find("version 1") != std::string::npos)
+      abi = true;
+    if (r.find("grasplab_broken_wrong_size.so") != std::string::npos && r.find("sizes") != std::string::npos) size = true;
+  }
+  EXPECT_TRUE(abi) << "no refusal naming the library and both ABI versions";
+  EXPECT_TRUE(size) << "no refusal naming the library and the sizes";
+  // The well-formed broken plugins load (their faults show when they run).
+  EXPECT_TRUE(registry.find("broken_throws_in_update"));
+  EXPECT_TRUE(registry.find("broken_nan_command"));
+  EXPECT_TRUE(registry.find("broken_never_finishes"));
+  EXPECT_THROW(PluginLibrary::open(std::string(GRASPLAB_TEST_PLUGIN_DIR) + "/grasplab_broken_wrong_abi.so"), PluginError);
+}
+
+TEST(PluginParameters, UnknownNamesWrongTypesAndRangesAreAllReported) {
+  PluginRegistry registry({GRASPLAB_TEST_PLUGIN_DIR});
+  auto lib = registry.find("broken_never_finishes");
+  ASSERT_TRUE(lib);
+  std::vector<std::string> problems;
+  const auto values = resolveParameters(lib->description(),
+                                        {{"sped_mps", ParameterValue::of(0.1)},
+                                         {"mode", ParameterValue::of(std::string("envelop"))}},
+                                        problems);
+  ASSERT_EQ(problems.size(), 1u);
+  EXPECT_NE(problems[0].find("did you mean 'speed_mps'"), std::string::npos) << problems[0];
+  EXPECT_DOUBLE_EQ(values[1], 1.0) << "envelop is choice 1";
+  problems.clear();
+  resolveParameters(lib->description(),
+                    {{"speed_mps", ParameterValue::of(5.0)}, {"mode", ParameterValue::of(std::string("grab"))}}, problems);
+  ASSERT_EQ(problems.size(), 2u);
+  EXPECT_NE(problems[1].find("outside [0, 1]"), std::string::npos) << problems[1];
+  EXPECT_NE(problems[0].find("unknown choice 'grab'"), std::string::npos) << problems[0];
+}
+
+PrimitiveOutcome runBroken(const std::string& name, double budget_s) {
+  PluginRegistry registry({GRASPLAB_TEST_PLUGIN_DIR});
+  auto lib = registry.find(name);
+  EXPECT_TRUE(lib) << name;
+  std::vector<std::string> problems;
+  PrimitiveInstance instance(lib, resolveParameters(lib->description(), {}, problems));
+  test::TableScene scene;
+  return runPrimitive(*scene.session, instance, budget_s);
+}
+
+TEST(BrokenPlugins, AThrowingUpdateIsAPluginErrorNotACrash) {
+  const PrimitiveOutcome o = runBroken("broken_throws_in_update", 1.0);
+  EXPECT_EQ(o.outcome, "plugin_error");
+  EXPECT_NE(o.reason.find("deliberate failure"), std::string::npos) << o.reason;
+}
+
+TEST(BrokenPlugins, ANanCommandIsAPluginError) {
+  const PrimitiveOutcome o = runBroken("broken_nan_command", 1.0);
+  EXPECT_EQ(o.outcome, "plugin_error");
+  EXPECT_NE(o.reason.find("NaN"), std::string::npos) << o.reason;
+}
+
+TEST(BrokenPlugins, APrimitiveThatNeverFinishesEndsAtItsTimeBudget) {
+  const PrimitiveOutcome o = runBroken("broken_never_finishes", 0.5);
+  EXPECT_EQ(o.outcome, "timeout");
+  EXPECT_NEAR(o.duration_s, 0.5, 0.01);
+}
+
+}  // namespace
+}  // namespace grasplab
