@@ -33,6 +33,13 @@ ContactCoefficients MaterialTable::combine(const ContactCoefficients& a, const C
   c.spinning_friction = std::sqrt(a.spinning_friction * b.spinning_friction);
   c.rolling_friction = std::sqrt(a.rolling_friction * b.rolling_friction);
   c.restitution = std::max(a.restitution, b.restitution);
+  auto series = [](double x, double y) {
+    if (x <= 0.0) return y;
+    if (y <= 0.0) return x;
+    return 1.0 / (1.0 / x + 1.0 / y);
+  };
+  c.contact_stiffness_npm = series(a.contact_stiffness_npm, b.contact_stiffness_npm);
+  c.contact_damping_nspm = series(a.contact_damping_nspm, b.contact_damping_nspm);
   return c;
 }
 
@@ -60,10 +67,13 @@ void readCoefficients(const std::string& file, const toml::table& table, const s
     else if (key == "spinning_friction") target = &c.spinning_friction;
     else if (key == "rolling_friction") target = &c.rolling_friction;
     else if (key == "restitution") target = &c.restitution;
+    else if (key == "contact_stiffness_npm") target = &c.contact_stiffness_npm;
+    else if (key == "contact_damping_nspm") target = &c.contact_damping_nspm;
     if (!target) {
       problems.add(locationOf(file, node, element), "unknown key '" + key +
                                                         "' (expected lateral_friction, spinning_friction, "
-                                                        "rolling_friction, restitution)");
+                                                        "rolling_friction, restitution, contact_stiffness_npm, "
+                                                        "contact_damping_nspm)");
       continue;
     }
     std::optional<double> v = node.value<double>();

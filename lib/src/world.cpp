@@ -74,6 +74,11 @@ class ContactMaterialWorld : public btMultiBodyDynamicsWorld {
         p.m_combinedSpinningFriction = c.spinning_friction;
         p.m_combinedRollingFriction = c.rolling_friction;
         p.m_combinedRestitution = c.restitution;
+        if (c.contact_stiffness_npm > 0.0) {
+          p.m_combinedContactStiffness1 = c.contact_stiffness_npm;
+          p.m_combinedContactDamping1 = c.contact_damping_nspm;
+          p.m_contactPointFlags |= BT_CONTACT_FLAG_CONTACT_STIFFNESS_DAMPING;
+        }
       }
     }
     btMultiBodyDynamicsWorld::solveConstraints(solver_info);
@@ -91,6 +96,8 @@ class ContactMaterialWorld : public btMultiBodyDynamicsWorld {
       if (!x.overrides.spinning_friction && !y.overrides.spinning_friction) c.spinning_friction = pair.spinning_friction;
       if (!x.overrides.rolling_friction && !y.overrides.rolling_friction) c.rolling_friction = pair.rolling_friction;
       if (!x.overrides.restitution && !y.overrides.restitution) c.restitution = pair.restitution;
+      c.contact_stiffness_npm = pair.contact_stiffness_npm;
+      c.contact_damping_nspm = pair.contact_damping_nspm;
     }
     return c;
   }

@@ -35,11 +35,13 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
     i.parameters = {
         real("strain_threshold_counts", 50, 1, 2000, "counts", "finger contact when |S - S_ref| exceeds this (paper: 50)"),
         real("contact_debounce_cycles", 2, 1, 50, "cycles", "a contact must persist this many control cycles"),
-        real("attractive_force_n", 3.0, 0.0, 30.0, "N", "F_t: fingertip push the hand settles at; drives the approach in free space"),
-        real("force_gain_mps_per_n", 0.01, 0.0, 0.2, "m/s/N", "K_fp: compliant velocity per newton of force error"),
+        real("contact_release_fraction", 0.5, 0.0, 1.0, "", "a contact ends when |S - S_ref| falls below this fraction of the threshold"),
+        {"latch_contacts", GRASPLAB_PARAM_BOOLEAN, 1, 0, 1, "", "", "a finger once down counts as down (the force loop keeps it there)"},
+        real("attractive_force_n", 6.0, 0.0, 30.0, "N", "F_t: fingertip push the hand settles at; drives the approach in free space"),
+        real("force_gain_mps_per_n", 0.004, 0.0, 0.2, "m/s/N", "K_fp: compliant velocity per newton of force error"),
         real("deadband_n", 0.5, 0.0, 10.0, "N", "force errors smaller than this give no motion"),
         real("force_filter_hz", 10.0, 0.0, 250.0, "Hz", "first-order low-pass on the wrist force (0: none)"),
-        real("max_speed_mps", 0.05, 0.001, 0.5, "m/s", "limit on the compliant velocity along the palm normal"),
+        real("max_speed_mps", 0.03, 0.001, 0.5, "m/s", "limit on the compliant velocity along the palm normal"),
         real("angular_speed_radps", 0.25, 0.0, 3.0, "rad/s", "rotation speed about the control axis"),
         real("timeout_s", 10.0, 0.1, 300.0, "s", "landing_timeout after this long"),
     };
@@ -51,6 +53,8 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
   void configure(const grasplab::plugin::Parameters& p) override {
     threshold_ = p.get("strain_threshold_counts");
     debounce_ = p.getInt("contact_debounce_cycles");
+    release_ = p.get("contact_release_fraction");
+    latch_ = p.get("latch_contacts") != 0.0;
     attractive_ = p.get("attractive_force_n");
     gain_ = p.get("force_gain_mps_per_n");
     deadband_ = p.get("deadband_n");
@@ -64,6 +68,7 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
     for (int f = 0; f < 3; ++f) {
       strain_ref_[static_cast<std::size_t>(f)] = frame.strain(f);
       seen_[static_cast<std::size_t>(f)] = 0;
+      contact_[static_cast<std::size_t>(f)] = false;
       touch_time_[static_cast<std::size_t>(f)] = -1.0;
     }
     force_ref_ = frame.wristForcePalm();
@@ -75,9 +80,13 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
     std::array<bool, 3> contact{};
     for (int f = 0; f < 3; ++f) {
       const std::size_t i = static_cast<std::size_t>(f);
-      const bool now = std::abs(frame.strain(f) - strain_ref_[i]) > threshold_;
+      // Hysteresis: contact starts above the threshold and ends below release x threshold.
+      const int deviation = std::abs(frame.strain(f) - strain_ref_[i]);
+      const bool now = contact_[i] ? deviation > release_ * threshold_ : deviation > threshold_;
       seen_[i] = now ? seen_[i] + 1 : 0;
-      contact[i] = seen_[i] >= debounce_;
+      if (!contact_[i] && seen_[i] >= debounce_) contact_[i] = true;
+      if (contact_[i] && !now && !latch_) contact_[i] = false;
+      contact[i] = contact_[i];
       if (contact[i] && touch_time_[i] < 0) {
         touch_time_[i] = frame.time();
         order_.push_back(f + 1);
@@ -118,6 +127,9 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
   double filter_hz_ = 10, filtered_n_ = 0;
   int debounce_ = 2;
   std::array<int, 3> strain_ref_{}, seen_{};
+  std::array<bool, 3> contact_{};
+  double release_ = 0.5;
+  bool latch_ = true;
   std::array<double, 3> touch_time_{};
   Vec3 force_ref_ = Vec3::Zero();
   std::vector<int> order_;

@@ -35,8 +35,8 @@ struct OscParams {
   double max_qddot_radps2 = 50.0;        // clamp on the differentiated qdot_d
   // The commanded twist is reached at most this quickly (a step in the command would shake the
   // hand and show up as inertial force at the wrist sensor).
-  double max_linear_acceleration_mps2 = 0.5;
-  double max_angular_acceleration_radps2 = 4.0;
+  double max_linear_acceleration_mps2 = 2.0;
+  double max_angular_acceleration_radps2 = 8.0;
 };
 
 class OperationalSpaceController {

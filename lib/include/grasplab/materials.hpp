@@ -15,11 +15,14 @@ struct ContactCoefficients {
   double spinning_friction = 0.0;  // m
   double rolling_friction = 0.0;   // m
   double restitution = 0.0;        // 0..1
+  double contact_stiffness_npm = 0.0;  // N/m of surface compression (soft pads); 0 = rigid
+  double contact_damping_nspm = 0.0;   // N s/m, with a nonzero stiffness
 };
 
 // Values a link's URDF <contact> sets explicitly; unset ones come from its material.
 struct ContactOverrides {
   std::optional<double> lateral_friction, spinning_friction, rolling_friction, restitution;
+  std::optional<double> contact_stiffness_npm, contact_damping_nspm;
 };
 
 class MaterialTable {
@@ -34,7 +37,8 @@ class MaterialTable {
   // Coefficients of a material; throws std::out_of_range for an unknown name.
   const ContactCoefficients& material(const std::string& name) const;
   // Coefficients for a contact between two materials: the pair entry if present, otherwise the
-  // geometric mean (friction) and the maximum (restitution) of the two.
+  // geometric mean (friction), the maximum (restitution), and springs in series (stiffness: a
+  // rigid side leaves the other's stiffness; damping likewise) of the two.
   ContactCoefficients combine(const std::string& a, const std::string& b) const;
   // Combination of two already-resolved coefficient sets with no pair entry.
   static ContactCoefficients combine(const ContactCoefficients& a, const ContactCoefficients& b);
