@@ -17,6 +17,8 @@ for f in "$assets"/robots/*.urdf "$assets"/scenes/*.urdf "$assets"/objects/*.urd
   check "inspect --json $(basename "$f")" sh -c "'$grasplab' inspect --json '$f' | /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); assert all(k in d for k in (\"links\",\"joints\",\"dof\",\"total_mass_kg\"))'"
 done
 check smoke "$grasplab" smoke --assets "$assets" --seconds 2
+check plugins sh -c "'$grasplab' plugins | grep -q '^compliant_landing '"
+check plugins-json sh -c "'$grasplab' plugins --json | /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); p=[x for x in d[\"plugins\"] if x[\"name\"]==\"compliant_landing\"][0]; assert any(q[\"name\"]==\"strain_threshold_counts\" and q[\"default\"]==50 for q in p[\"parameters\"])'"
 rm -f /tmp/grasplab_cli_smoke.$$
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

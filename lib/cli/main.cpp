@@ -41,6 +41,10 @@ int main(int argc, char** argv) {
     add_common(sub);
     actions[sub] = cli::addSmoke(*sub, common);
   }
+  {
+    CLI::App* sub = app.add_subcommand("plugins", "list the primitive plugins and their parameters");
+    actions[sub] = cli::addPlugins(*sub, common);
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

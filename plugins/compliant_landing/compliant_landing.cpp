@@ -34,9 +34,9 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
     i.description = "Force-compliant finger landing on the support surface (Algorithm 1)";
     i.parameters = {
         real("strain_threshold_counts", 50, 1, 2000, "counts", "finger contact when |S - S_ref| exceeds this (paper: 50)"),
-        real("contact_debounce_cycles", 2, 1, 50, "cycles", "a contact must persist this many control cycles"),
+        grasplab::plugin::integer("contact_debounce_cycles", 2, 1, 50, "cycles", "a contact must persist this many control cycles"),
         real("contact_release_fraction", 0.5, 0.0, 1.0, "", "a contact ends when |S - S_ref| falls below this fraction of the threshold"),
-        {"latch_contacts", GRASPLAB_PARAM_BOOLEAN, 1, 0, 1, "", "", "a finger once down counts as down (the force loop keeps it there)"},
+        grasplab::plugin::boolean("latch_contacts", true, "a finger once down counts as down (the force loop keeps it there)"),
         real("attractive_force_n", 6.0, 0.0, 30.0, "N", "F_t: fingertip push the hand settles at; drives the approach in free space"),
         real("force_gain_mps_per_n", 0.004, 0.0, 0.2, "m/s/N", "K_fp: compliant velocity per newton of force error"),
         real("deadband_n", 0.5, 0.0, 10.0, "N", "force errors smaller than this give no motion"),

@@ -121,6 +121,12 @@ struct ParameterSpec {
 inline ParameterSpec real(std::string name, double def, double lo, double hi, std::string unit, std::string description) {
   return ParameterSpec{std::move(name), GRASPLAB_PARAM_REAL, def, lo, hi, std::move(unit), "", std::move(description)};
 }
+inline ParameterSpec integer(std::string name, int def, int lo, int hi, std::string unit, std::string description) {
+  return ParameterSpec{std::move(name), GRASPLAB_PARAM_INTEGER, double(def), double(lo), double(hi), std::move(unit), "", std::move(description)};
+}
+inline ParameterSpec boolean(std::string name, bool def, std::string description) {
+  return ParameterSpec{std::move(name), GRASPLAB_PARAM_BOOLEAN, def ? 1.0 : 0.0, 0.0, 1.0, "", "", std::move(description)};
+}
 inline ParameterSpec choice(std::string name, std::string choices, int def, std::string description) {
   int n = 1;
   for (char c : choices) n += c == ',' ? 1 : 0;
