@@ -16,3 +16,5 @@ function(grasplab_add_plugin name)
 endfunction()
 
 add_subdirectory(compliant_landing)
+add_subdirectory(compliant_grasp)
+add_subdirectory(lift_transport)

@@ -59,3 +59,7 @@ add_dependencies(test_plugins ${broken_targets} compliant_landing)
 grasplab_test(test_landing physics test_landing.cpp)
 target_compile_definitions(test_landing PRIVATE GRASPLAB_BUILT_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
 add_dependencies(test_landing compliant_landing)
+
+grasplab_test(test_grasp physics test_grasp.cpp)
+target_compile_definitions(test_grasp PRIVATE GRASPLAB_BUILT_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
+add_dependencies(test_grasp compliant_landing compliant_grasp lift_transport)

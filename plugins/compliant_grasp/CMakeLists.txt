@@ -1,0 +1,1 @@
+grasplab_add_plugin(compliant_grasp compliant_grasp.cpp)

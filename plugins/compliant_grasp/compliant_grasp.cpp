@@ -1,0 +1,175 @@
+// compliant_grasp: force-compliant grasping (Kazemi et al. 2012, Section V-B, Algorithm 2).
+//
+// Starts with the fingertips on the support surface (after compliant_landing). Two loops run
+// together: the hand moves only along its palm normal in compliance with the wrist force,
+//     v = K_fp * deadband(F_t - f_n),  f_n = (F - F_r) . n,
+// keeping the fingertips pressed on the surface with about F_t while the fingers advance through
+// their waypoints; the next waypoints go out only when every finger has reached (or is blocked
+// at) its current one, so lagging fingers are waited for. Pinch: a finger whose strain shows the
+// object stops there and keeps squeezing with the grasp torque. Envelop: after the pinch the
+// fingers get more torque while the hand pushes down, so the object slips toward the palm, and
+// they close fully.
+#include <grasplab/primitive.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace {
+
+using grasplab::plugin::Vec3;
+
+double deadband(double x, double width) {
+  if (std::fabs(x) <= width) return 0.0;
+  return x > 0 ? x - width : x + width;
+}
+
+class CompliantGrasp final : public grasplab::plugin::Primitive {
+ public:
+  static grasplab::plugin::PrimitiveInfo info() {
+    using grasplab::plugin::real;
+    grasplab::plugin::PrimitiveInfo i;
+    i.name = "compliant_grasp";
+    i.version = "1.0.0";
+    i.description = "Force-compliant pinch or envelop grasp from the support surface (Algorithm 2)";
+    i.parameters = {
+        grasplab::plugin::choice("mode", "pinch,envelop", 0, "pinch: stop at object contact; envelop: then close around it"),
+        real("final_inner_rad", 2.3, 0.5, 2.44, "rad", "inner-joint angle of the last waypoint (fully closed is 2.44)"),
+        real("waypoint_step_rad", 0.03, 0.005, 1.0, "rad", "spacing of the inner-joint waypoints (small: the fingers close slowly)"),
+        real("strain_threshold_counts", 150, 1, 2000, "counts",
+             "object contact when |S - S_ref| exceeds this (above the table-drag changes while sliding)"),
+        real("reference_delay_s", 0.15, 0.0, 2.0, "s",
+             "strain references follow the readings this long after the start (the landing press eases as the tips start to slide)"),
+        real("attractive_force_n", 4.0, 0.0, 30.0, "N", "F_t: fingertip push on the surface kept while closing"),
+        real("force_gain_mps_per_n", 0.004, 0.0, 0.2, "m/s/N", "K_fp: compliant velocity per newton of force error"),
+        real("deadband_n", 0.5, 0.0, 10.0, "N", "force errors smaller than this give no motion"),
+        real("force_filter_hz", 10.0, 0.0, 250.0, "Hz", "first-order low-pass on the wrist force (0: none)"),
+        real("max_speed_mps", 0.03, 0.001, 0.5, "m/s", "limit on the compliant velocity"),
+        real("grasp_torque_nm", 0.7, 0.05, 1.5, "N m", "inner-joint torque ceiling while closing and holding"),
+        real("squeeze_rad", 0.3, 0.0, 1.0, "rad", "a stopped finger's target lies this far past its contact, so it keeps pressing"),
+        real("envelop_torque_nm", 1.4, 0.05, 1.5, "N m", "envelop: inner-joint torque after the pinch"),
+        real("envelop_push_n", 12.0, 0.0, 30.0, "N", "envelop: surface push while the object slips toward the palm"),
+        real("timeout_s", 8.0, 0.1, 300.0, "s", "fails with timeout after this long"),
+    };
+    i.sensor_channels = GRASPLAB_SENSE_WRIST_FT | GRASPLAB_SENSE_STRAIN | GRASPLAB_SENSE_JOINTS;
+    i.command_channels = GRASPLAB_COMMAND_HAND_TWIST | GRASPLAB_COMMAND_FINGER_TARGETS | GRASPLAB_COMMAND_FINGER_TORQUE;
+    return i;
+  }
+
+  void configure(const grasplab::plugin::Parameters& p) override {
+    envelop_ = p.getInt("mode") == 1;
+    final_ = p.get("final_inner_rad");
+    step_ = p.get("waypoint_step_rad");
+    threshold_ = p.get("strain_threshold_counts");
+    reference_delay_ = p.get("reference_delay_s");
+    attractive_ = p.get("attractive_force_n");
+    gain_ = p.get("force_gain_mps_per_n");
+    deadband_ = p.get("deadband_n");
+    filter_hz_ = p.get("force_filter_hz");
+    max_speed_ = p.get("max_speed_mps");
+    grasp_torque_ = p.get("grasp_torque_nm");
+    squeeze_ = p.get("squeeze_rad");
+    envelop_torque_ = p.get("envelop_torque_nm");
+    envelop_push_ = p.get("envelop_push_n");
+    timeout_ = p.get("timeout_s");
+  }
+
+  void start(const grasplab::plugin::SensorFrame& frame) override {
+    force_ref_ = frame.wristForcePalm();
+    filtered_n_ = 0.0;
+    for (int f = 0; f < 3; ++f) {
+      const std::size_t i = static_cast<std::size_t>(f);
+      strain_ref_[i] = frame.strain(f);
+      stopped_[i] = false;
+      contact_time_[i] = -1.0;
+      waypoint_[i] = std::min(final_, frame.fingerInner(f) + step_);
+    }
+    enveloping_ = false;
+    sent_torque_ = false;
+  }
+
+  grasplab::plugin::Status update(const grasplab::plugin::SensorFrame& frame, double dt, grasplab::plugin::Command& command) override {
+    if (!sent_torque_) {
+      command.fingerTorqueLimits({grasp_torque_, grasp_torque_, grasp_torque_});
+      sent_torque_ = true;
+    }
+    // Object contact: strain departs from its value on the surface at the start (pinch stop).
+    const bool detecting = frame.time() >= reference_delay_;
+    for (int f = 0; f < 3; ++f) {
+      const std::size_t i = static_cast<std::size_t>(f);
+      if (!detecting) {
+        strain_ref_[i] = frame.strain(f);
+        continue;
+      }
+      const bool pressed = std::abs(frame.strain(f) - strain_ref_[i]) > threshold_;
+      const bool blocked = frame.fingerStuck(f);  // not progressing toward its waypoint
+      if (!stopped_[i] && !enveloping_ && (pressed || blocked)) {
+        stopped_[i] = true;
+        contact_time_[i] = frame.time();
+        waypoint_[i] = std::min(2.44, frame.fingerInner(f) + squeeze_);  // keep pressing on the object
+      }
+    }
+    // Waypoint coordination: advance every moving finger only when all have reached theirs (or
+    // are blocked at them).
+    bool all_there = true, all_final = true;
+    for (int f = 0; f < 3; ++f) {
+      const std::size_t i = static_cast<std::size_t>(f);
+      const bool there = stopped_[i] || frame.fingerReached(f) || frame.fingerStuck(f);
+      all_there = all_there && there;
+      all_final = all_final && (stopped_[i] || (waypoint_[i] >= final_ - 1e-9 && there));
+    }
+    if (all_there && !all_final)
+      for (std::size_t i = 0; i < 3; ++i)
+        if (!stopped_[i]) waypoint_[i] = std::min(final_, waypoint_[i] + step_);
+    command.fingerTargets(waypoint_);
+
+    const bool pinched = stopped_[0] && stopped_[1] && stopped_[2];
+    if (envelop_ && pinched && !enveloping_) {
+      enveloping_ = true;  // more torque, push down, close fully
+      command.fingerTorqueLimits({envelop_torque_, envelop_torque_, envelop_torque_});
+      for (std::size_t i = 0; i < 3; ++i) stopped_[i] = false, waypoint_[i] = 2.44;
+      envelop_start_ = frame.time();
+    }
+    const double target_force = enveloping_ ? envelop_push_ : attractive_;
+    const double f_n = (frame.wristForcePalm() - force_ref_).dot(Vec3(0, 0, 1));
+    const double alpha = filter_hz_ > 0 ? 1.0 - std::exp(-2.0 * M_PI * filter_hz_ * dt) : 1.0;
+    filtered_n_ += alpha * (f_n - filtered_n_);
+    const double v = std::clamp(gain_ * deadband(target_force - filtered_n_, deadband_), -max_speed_, max_speed_);
+    command.handTwist(Vec3(0, 0, v), Vec3::Zero());
+
+    bool done = enveloping_ ? frame.time() - envelop_start_ > 0.4 && settled(frame) : (all_there && all_final);
+    if (done) {
+      command.handTwist(Vec3::Zero(), Vec3::Zero());
+      auto s = grasplab::plugin::Status::succeeded();
+      int stops = 0;
+      for (int f = 0; f < 3; ++f) {
+        s.metric("contact_time_f" + std::to_string(f + 1) + "_s", contact_time_[static_cast<std::size_t>(f)]);
+        stops += contact_time_[static_cast<std::size_t>(f)] >= 0 ? 1 : 0;
+      }
+      s.metric("fingers_on_object", stops).metric("grasp_duration_s", frame.time());
+      return s;
+    }
+    if (frame.time() > timeout_) return grasplab::plugin::Status::failed("timeout");
+    return grasplab::plugin::Status::running();
+  }
+
+ private:
+  // Envelop ends when no finger is still moving toward its (fully closed) target.
+  static bool settled(const grasplab::plugin::SensorFrame& frame) {
+    for (int f = 0; f < 3; ++f)
+      if (!frame.fingerReached(f) && !frame.fingerStuck(f)) return false;
+    return true;
+  }
+
+  bool envelop_ = false, enveloping_ = false, sent_torque_ = false;
+  double final_ = 2.3, step_ = 0.12, threshold_ = 50, attractive_ = 4, gain_ = 0.004, deadband_ = 0.5, filter_hz_ = 10;
+  double max_speed_ = 0.03, grasp_torque_ = 0.7, squeeze_ = 0.3, envelop_torque_ = 1.4, envelop_push_ = 12, timeout_ = 8;
+  double filtered_n_ = 0, envelop_start_ = 0, reference_delay_ = 0.15;
+  Vec3 force_ref_ = Vec3::Zero();
+  std::array<int, 3> strain_ref_{};
+  std::array<bool, 3> stopped_{};
+  std::array<double, 3> contact_time_{}, waypoint_{};
+};
+
+}  // namespace
+
+GRASPLAB_REGISTER_PRIMITIVE(CompliantGrasp)

@@ -1,0 +1,1 @@
+grasplab_add_plugin(lift_transport lift_transport.cpp)
