@@ -62,4 +62,4 @@ add_dependencies(test_landing compliant_landing)
 
 grasplab_test(test_grasp physics test_grasp.cpp)
 target_compile_definitions(test_grasp PRIVATE GRASPLAB_BUILT_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
-add_dependencies(test_grasp compliant_landing compliant_grasp lift_transport)
+add_dependencies(test_grasp compliant_landing compliant_grasp lift_transport compliant_release)

@@ -51,5 +51,35 @@ TEST_P(PinchAndLift, TheObjectRisesWithTheHand) {
 INSTANTIATE_TEST_SUITE_P(ObjectsGraspedToday, PinchAndLift, ::testing::Values("maglite", "cellphone", "marker"),
                          [](const ::testing::TestParamInfo<const char*>& info) { return std::string(info.param); });
 
+TEST(CompliantRelease, PutsTheObjectDownWhereItWasCarriedWithoutOverload) {
+  test::TableScene scene({}, "maglite");
+  scene.session->setPreshape(HandPreshape{0.0, {1.0, 1.0, 1.0}});
+  const btVector3 com = scene.object->multibody().getBasePos();
+  ASSERT_TRUE(scene.launch(btVector3(com.x(), com.y(), 0.0), 0.0, btQuaternion::getIdentity(), 0.03));
+  for (int i = 0; i < 100; ++i) scene.session->advance();
+  // "Upright where it was upright": the elevation of the object's long axis (x) is kept.
+  const btVector3 axis0 = scene.object->rootPose().getBasis() * btVector3(1, 0, 0);
+  ASSERT_EQ(runPrimitive(*scene.session, *test::makePrimitive("compliant_landing"), 15.0).outcome, "succeeded");
+  ASSERT_EQ(runPrimitive(*scene.session, *test::makePrimitive("compliant_grasp"), 15.0).outcome, "succeeded");
+  auto lift = test::makePrimitive("lift_transport", {{"lift_height_m", ParameterValue::of(0.10)},
+                                                     {"transport_y_m", ParameterValue::of(0.08)}});
+  ASSERT_EQ(runPrimitive(*scene.session, *lift, 20.0).outcome, "succeeded");
+  const btVector3 carried = scene.object->multibody().getBasePos();
+  ASSERT_GT(carried.z() - com.z(), 0.08) << "the Maglite should be in the hand";
+  const PrimitiveOutcome release = runPrimitive(*scene.session, *test::makePrimitive("compliant_release"), 20.0);
+  EXPECT_EQ(release.outcome, "succeeded") << release.reason;
+  // Let it settle, then compare with where it was carried (horizontal) and how it lay.
+  for (int i = 0; i < 250; ++i) scene.session->advance();
+  const btVector3 placed = scene.object->multibody().getBasePos();
+  const double moved = btVector3(placed.x() - carried.x(), placed.y() - carried.y(), 0).length();
+  EXPECT_LT(moved, 0.01) << "put down " << moved * 1e3 << " mm from where it was carried";
+  EXPECT_NEAR(placed.z(), com.z(), 0.005) << "resting on the table again";
+  const btVector3 axis1 = scene.object->rootPose().getBasis() * btVector3(1, 0, 0);
+  const double elevation0 = std::asin(std::clamp(std::fabs(axis0.z()), 0.0, 1.0));
+  const double elevation1 = std::asin(std::clamp(std::fabs(axis1.z()), 0.0, 1.0));
+  EXPECT_LT(std::fabs(elevation1 - elevation0), 5.0 * M_PI / 180.0) << "lying as it lay";
+  for (int f = 0; f < 3; ++f) EXPECT_EQ(scene.session->strainGauges().overloadEvents()[static_cast<std::size_t>(f)], 0) << "finger " << f + 1;
+}
+
 }  // namespace
 }  // namespace grasplab

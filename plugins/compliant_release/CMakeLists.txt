@@ -1,0 +1,1 @@
+grasplab_add_plugin(compliant_release compliant_release.cpp)

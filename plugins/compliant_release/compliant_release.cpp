@@ -1,0 +1,129 @@
+// compliant_release: force-compliant object release (Kazemi et al. 2012, Section V-C).
+//
+// The hand, holding the object above the surface, moves down along its palm normal until the
+// wrist force shows the surface (the object meeting it), records F_r there, and opens the fingers
+// along their waypoints while the hand complies with F_d = F - F_r (v = K_fp * deadband(-f_d)),
+// so that opening neither presses the object into the surface nor lifts it. Then it retracts.
+#include <grasplab/primitive.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace {
+
+using grasplab::plugin::Vec3;
+
+double deadband(double x, double width) {
+  if (std::fabs(x) <= width) return 0.0;
+  return x > 0 ? x - width : x + width;
+}
+
+class CompliantRelease final : public grasplab::plugin::Primitive {
+ public:
+  static grasplab::plugin::PrimitiveInfo info() {
+    using grasplab::plugin::real;
+    grasplab::plugin::PrimitiveInfo i;
+    i.name = "compliant_release";
+    i.version = "1.0.0";
+    i.description = "Force-compliant release of a held object onto the support surface";
+    i.parameters = {
+        real("descend_speed_mps", 0.02, 0.001, 0.2, "m/s", "palm-normal speed while looking for the surface"),
+        real("contact_force_n", 1.5, 0.1, 30.0, "N", "push along the palm normal that signals the surface"),
+        real("max_descent_m", 0.25, 0.01, 1.0, "m", "release_failed when no surface within this"),
+        real("open_inner_rad", 0.8, 0.0, 2.4, "rad", "inner-joint angle the fingers open to"),
+        real("waypoint_step_rad", 0.02, 0.005, 1.0, "rad", "spacing of the opening waypoints"),
+        real("force_gain_mps_per_n", 0.004, 0.0, 0.2, "m/s/N", "K_fp while opening"),
+        real("deadband_n", 0.5, 0.0, 10.0, "N", "force errors smaller than this give no motion"),
+        real("force_filter_hz", 10.0, 0.0, 250.0, "Hz", "first-order low-pass on the wrist force (0: none)"),
+        real("retract_m", 0.05, 0.0, 0.5, "m", "palm-normal retreat after opening"),
+        real("timeout_s", 15.0, 0.1, 300.0, "s", "fails with timeout after this long"),
+    };
+    i.sensor_channels = GRASPLAB_SENSE_WRIST_FT | GRASPLAB_SENSE_JOINTS | GRASPLAB_SENSE_HAND_POSE;
+    i.command_channels = GRASPLAB_COMMAND_HAND_TWIST | GRASPLAB_COMMAND_FINGER_TARGETS;
+    return i;
+  }
+
+  void configure(const grasplab::plugin::Parameters& p) override {
+    descend_ = p.get("descend_speed_mps");
+    contact_ = p.get("contact_force_n");
+    max_descent_ = p.get("max_descent_m");
+    open_ = p.get("open_inner_rad");
+    step_ = p.get("waypoint_step_rad");
+    gain_ = p.get("force_gain_mps_per_n");
+    deadband_ = p.get("deadband_n");
+    filter_hz_ = p.get("force_filter_hz");
+    retract_ = p.get("retract_m");
+    timeout_ = p.get("timeout_s");
+  }
+
+  void start(const grasplab::plugin::SensorFrame& frame) override {
+    phase_ = Phase::Descend;
+    start_force_ = frame.wristForcePalm();
+    filtered_n_ = 0.0;
+    start_pos_ = frame.palmPose().translation();
+    for (int f = 0; f < 3; ++f) waypoint_[static_cast<std::size_t>(f)] = frame.fingerInner(f);
+  }
+
+  grasplab::plugin::Status update(const grasplab::plugin::SensorFrame& frame, double dt, grasplab::plugin::Command& command) override {
+    const Vec3 n(0, 0, 1);
+    const Vec3 palm = frame.palmPose().translation();
+    const Vec3 reference = phase_ == Phase::Descend ? start_force_ : force_ref_;
+    const double f_n = (frame.wristForcePalm() - reference).dot(n);
+    const double alpha = filter_hz_ > 0 ? 1.0 - std::exp(-2.0 * M_PI * filter_hz_ * dt) : 1.0;
+    filtered_n_ += alpha * (f_n - filtered_n_);
+    switch (phase_) {
+      case Phase::Descend:
+        if (filtered_n_ > contact_) {
+          phase_ = Phase::Open;
+          force_ref_ = frame.wristForcePalm();
+          filtered_n_ = 0.0;
+          contact_time_ = frame.time();
+          command.handTwist(Vec3::Zero(), Vec3::Zero());
+          break;
+        }
+        if ((palm - start_pos_).norm() > max_descent_) return grasplab::plugin::Status::failed("release_failed");
+        command.handTwist(descend_ * n, Vec3::Zero());
+        break;
+      case Phase::Open: {
+        bool all_there = true, all_open = true;
+        for (int f = 0; f < 3; ++f) {
+          const bool there = frame.fingerReached(f) || frame.fingerStuck(f);
+          all_there = all_there && there;
+          all_open = all_open && there && waypoint_[static_cast<std::size_t>(f)] <= open_ + 1e-9;
+        }
+        if (all_there && !all_open)
+          for (double& w : waypoint_) w = std::max(open_, w - step_);
+        command.fingerTargets(waypoint_);
+        // Comply with F_d = F - F_r: keep the push on the surface where it was at contact.
+        command.handTwist(gain_ * deadband(-filtered_n_, deadband_) * n, Vec3::Zero());
+        if (all_open) {
+          phase_ = Phase::Retract;
+          retract_from_ = palm;
+        }
+        break;
+      }
+      case Phase::Retract:
+        if ((palm - retract_from_).norm() >= retract_) {
+          command.handTwist(Vec3::Zero(), Vec3::Zero());
+          return grasplab::plugin::Status::succeeded().metric("surface_contact_time_s", contact_time_).metric("release_duration_s",
+                                                                                                             frame.time());
+        }
+        command.handTwist(-descend_ * n, Vec3::Zero());
+        break;
+    }
+    if (frame.time() > timeout_) return grasplab::plugin::Status::failed("timeout");
+    return grasplab::plugin::Status::running();
+  }
+
+ private:
+  enum class Phase { Descend, Open, Retract };
+  Phase phase_ = Phase::Descend;
+  double descend_ = 0.02, contact_ = 1.5, max_descent_ = 0.25, open_ = 0.8, step_ = 0.05, gain_ = 0.004, deadband_ = 0.5;
+  double filter_hz_ = 10, retract_ = 0.05, timeout_ = 15, filtered_n_ = 0, contact_time_ = -1;
+  Vec3 start_force_ = Vec3::Zero(), force_ref_ = Vec3::Zero(), start_pos_ = Vec3::Zero(), retract_from_ = Vec3::Zero();
+  std::array<double, 3> waypoint_{};
+};
+
+}  // namespace
+
+GRASPLAB_REGISTER_PRIMITIVE(CompliantRelease)
