@@ -35,7 +35,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
         grasplab::plugin::choice("mode", "pinch,envelop", 0, "pinch: stop at object contact; envelop: then close around it"),
         real("final_inner_rad", 2.3, 0.5, 2.44, "rad", "inner-joint angle of the last waypoint (fully closed is 2.44)"),
         real("waypoint_step_rad", 0.03, 0.005, 1.0, "rad", "spacing of the inner-joint waypoints (small: the fingers close slowly)"),
-        real("strain_threshold_counts", 150, 1, 2000, "counts",
+        real("strain_threshold_counts", 400, 1, 4000, "counts",
              "object contact when |S - S_ref| exceeds this (above the table-drag changes while sliding)"),
         real("reference_delay_s", 0.15, 0.0, 2.0, "s",
              "strain references follow the readings this long after the start (the landing press eases as the tips start to slide)"),

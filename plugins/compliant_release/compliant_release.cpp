@@ -1,9 +1,10 @@
 // compliant_release: force-compliant object release (Kazemi et al. 2012, Section V-C).
 //
 // The hand, holding the object above the surface, moves down along its palm normal until the
-// wrist force shows the surface (the object meeting it), records F_r there, and opens the fingers
-// along their waypoints while the hand complies with F_d = F - F_r (v = K_fp * deadband(-f_d)),
-// so that opening neither presses the object into the surface nor lifts it. Then it retracts.
+// wrist force shows the surface (the object meeting it: the push along the palm normal passes
+// the contact level F_r), and opens the fingers along their waypoints while the hand complies
+// with F_d = F - F_r (v = K_fp * deadband(-F_d)), holding the push at that level so that opening
+// neither presses the object into the surface nor lifts it. Then it retracts.
 #include <grasplab/primitive.hpp>
 
 #include <algorithm>
@@ -28,6 +29,8 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
     i.description = "Force-compliant release of a held object onto the support surface";
     i.parameters = {
         real("descend_speed_mps", 0.02, 0.001, 0.2, "m/s", "palm-normal speed while looking for the surface"),
+        real("max_comply_speed_mps", 0.005, 0.0, 0.2, "m/s", "limit on the compliant velocity while the fingers open"),
+        real("open_deadband_n", 8.0, 0.0, 30.0, "N", "while opening, F - F_r within this moves nothing (the object's weight passing to the surface)"),
         real("contact_force_n", 1.5, 0.1, 30.0, "N", "push along the palm normal that signals the surface"),
         real("max_descent_m", 0.25, 0.01, 1.0, "m", "release_failed when no surface within this"),
         real("open_inner_rad", 0.8, 0.0, 2.4, "rad", "inner-joint angle the fingers open to"),
@@ -36,7 +39,7 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
         real("deadband_n", 0.5, 0.0, 10.0, "N", "force errors smaller than this give no motion"),
         real("force_filter_hz", 10.0, 0.0, 250.0, "Hz", "first-order low-pass on the wrist force (0: none)"),
         real("retract_m", 0.05, 0.0, 0.5, "m", "palm-normal retreat after opening"),
-        real("timeout_s", 15.0, 0.1, 300.0, "s", "fails with timeout after this long"),
+        real("timeout_s", 20.0, 0.1, 300.0, "s", "fails with timeout after this long"),
     };
     i.sensor_channels = GRASPLAB_SENSE_WRIST_FT | GRASPLAB_SENSE_JOINTS | GRASPLAB_SENSE_HAND_POSE;
     i.command_channels = GRASPLAB_COMMAND_HAND_TWIST | GRASPLAB_COMMAND_FINGER_TARGETS;
@@ -45,6 +48,8 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
 
   void configure(const grasplab::plugin::Parameters& p) override {
     descend_ = p.get("descend_speed_mps");
+    max_comply_ = p.get("max_comply_speed_mps");
+    open_deadband_ = p.get("open_deadband_n");
     contact_ = p.get("contact_force_n");
     max_descent_ = p.get("max_descent_m");
     open_ = p.get("open_inner_rad");
@@ -67,17 +72,16 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
   grasplab::plugin::Status update(const grasplab::plugin::SensorFrame& frame, double dt, grasplab::plugin::Command& command) override {
     const Vec3 n(0, 0, 1);
     const Vec3 palm = frame.palmPose().translation();
-    const Vec3 reference = phase_ == Phase::Descend ? start_force_ : force_ref_;
-    const double f_n = (frame.wristForcePalm() - reference).dot(n);
+    // The push on the surface along the palm normal, against the free-air reading at the start.
+    const double f_n = (frame.wristForcePalm() - start_force_).dot(n);
     const double alpha = filter_hz_ > 0 ? 1.0 - std::exp(-2.0 * M_PI * filter_hz_ * dt) : 1.0;
     filtered_n_ += alpha * (f_n - filtered_n_);
     switch (phase_) {
       case Phase::Descend:
         if (filtered_n_ > contact_) {
           phase_ = Phase::Open;
-          force_ref_ = frame.wristForcePalm();
-          filtered_n_ = 0.0;
           contact_time_ = frame.time();
+          contact_push_ = filtered_n_;  // F_r: the reading at the initial contact
           command.handTwist(Vec3::Zero(), Vec3::Zero());
           break;
         }
@@ -94,8 +98,11 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
         if (all_there && !all_open)
           for (double& w : waypoint_) w = std::max(open_, w - step_);
         command.fingerTargets(waypoint_);
-        // Comply with F_d = F - F_r: keep the push on the surface where it was at contact.
-        command.handTwist(gain_ * deadband(-filtered_n_, deadband_) * n, Vec3::Zero());
+        // Comply with the surface: hold the push at the contact level (F_d = F - F_r with F_r
+        // taken as the reading at the contact threshold), neither pressing the object in nor
+        // lifting it while the fingers let go.
+        command.handTwist(std::clamp(gain_ * deadband(contact_push_ - filtered_n_, open_deadband_), -max_comply_, max_comply_) * n,
+                          Vec3::Zero());
         if (all_open) {
           phase_ = Phase::Retract;
           retract_from_ = palm;
@@ -108,7 +115,7 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
           return grasplab::plugin::Status::succeeded().metric("surface_contact_time_s", contact_time_).metric("release_duration_s",
                                                                                                              frame.time());
         }
-        command.handTwist(-descend_ * n, Vec3::Zero());
+        command.handTwist(-2.0 * descend_ * n, Vec3::Zero());
         break;
     }
     if (frame.time() > timeout_) return grasplab::plugin::Status::failed("timeout");
@@ -119,8 +126,8 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
   enum class Phase { Descend, Open, Retract };
   Phase phase_ = Phase::Descend;
   double descend_ = 0.02, contact_ = 1.5, max_descent_ = 0.25, open_ = 0.8, step_ = 0.05, gain_ = 0.004, deadband_ = 0.5;
-  double filter_hz_ = 10, retract_ = 0.05, timeout_ = 15, filtered_n_ = 0, contact_time_ = -1;
-  Vec3 start_force_ = Vec3::Zero(), force_ref_ = Vec3::Zero(), start_pos_ = Vec3::Zero(), retract_from_ = Vec3::Zero();
+  double max_comply_ = 0.005, open_deadband_ = 8.0, contact_push_ = 0.0, filter_hz_ = 10, retract_ = 0.05, timeout_ = 15, filtered_n_ = 0, contact_time_ = -1;
+  Vec3 start_force_ = Vec3::Zero(), start_pos_ = Vec3::Zero(), retract_from_ = Vec3::Zero();
   std::array<double, 3> waypoint_{};
 };
 
