@@ -53,8 +53,7 @@ bool RobotSession::placePalm(const btTransform& palm_world, std::string* why) {
     mb.setJointPos(rig_.arm_links[i], q[i]);
     mb.setJointVel(rig_.arm_links[i], 0.0);
   }
-  robot_.resetJointPosition(robot_.model().joints[static_cast<std::size_t>(rig_.arm_links[0])].name,
-                            mb.getJointPos(rig_.arm_links[0]));  // refresh kinematics and colliders
+  robot_.syncKinematics();
   arm_->refreshPayload();
   arm_->reset(encoders_->positions());
   if (pos_error > 1e-4 || rot_error > 1e-3) {
@@ -66,7 +65,6 @@ bool RobotSession::placePalm(const btTransform& palm_world, std::string* why) {
 }
 
 void RobotSession::setPreshape(const HandPreshape& preshape) {
-  btMultiBody& mb = *rig_.multibody;
   const RobotModel& m = robot_.model();
   auto set = [&](int link, double q) {
     const int joint = m.links[static_cast<std::size_t>(link + 1)].parent_joint;
@@ -74,7 +72,6 @@ void RobotSession::setPreshape(const HandPreshape& preshape) {
   };
   if (rig_.spread_link >= 0) set(rig_.spread_link, preshape.spread_rad);
   for (std::size_t f = 0; f < rig_.fingers.size(); ++f) set(rig_.fingers[f].inner_link, preshape.inner_rad[f]);
-  (void)mb;
   fingers_->setSpreadTarget(preshape.spread_rad);
   for (std::size_t f = 0; f < rig_.fingers.size(); ++f) fingers_->setTarget(static_cast<int>(f), preshape.inner_rad[f]);
   arm_->refreshPayload();

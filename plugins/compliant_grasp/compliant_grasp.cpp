@@ -9,6 +9,7 @@
 // object stops there and keeps squeezing with the grasp torque. Envelop: after the pinch the
 // fingers get more torque while the hand pushes down, so the object slips toward the palm, and
 // they close fully.
+#include <grasplab/compliance.hpp>
 #include <grasplab/primitive.hpp>
 
 #include <algorithm>
@@ -17,11 +18,6 @@
 namespace {
 
 using grasplab::plugin::Vec3;
-
-double deadband(double x, double width) {
-  if (std::fabs(x) <= width) return 0.0;
-  return x > 0 ? x - width : x + width;
-}
 
 class CompliantGrasp final : public grasplab::plugin::Primitive {
  public:
@@ -40,16 +36,13 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
         real("reference_delay_s", 0.15, 0.0, 2.0, "s",
              "strain references follow the readings this long after the start (the landing press eases as the tips start to slide)"),
         real("attractive_force_n", 4.0, 0.0, 30.0, "N", "F_t: fingertip push on the surface kept while closing"),
-        real("force_gain_mps_per_n", 0.004, 0.0, 0.2, "m/s/N", "K_fp: compliant velocity per newton of force error"),
-        real("deadband_n", 0.5, 0.0, 10.0, "N", "force errors smaller than this give no motion"),
-        real("force_filter_hz", 10.0, 0.0, 250.0, "Hz", "first-order low-pass on the wrist force (0: none)"),
-        real("max_speed_mps", 0.03, 0.001, 0.5, "m/s", "limit on the compliant velocity"),
         real("grasp_torque_nm", 0.7, 0.05, 1.5, "N m", "inner-joint torque ceiling while closing and holding"),
         real("squeeze_rad", 0.3, 0.0, 1.0, "rad", "a stopped finger's target lies this far past its contact, so it keeps pressing"),
         real("envelop_torque_nm", 1.4, 0.05, 1.5, "N m", "envelop: inner-joint torque after the pinch"),
         real("envelop_push_n", 12.0, 0.0, 30.0, "N", "envelop: surface push while the object slips toward the palm"),
         real("timeout_s", 8.0, 0.1, 300.0, "s", "fails with timeout after this long"),
     };
+    for (auto& c : grasplab::plugin::complianceParameters()) i.parameters.push_back(c);
     i.sensor_channels = GRASPLAB_SENSE_WRIST_FT | GRASPLAB_SENSE_STRAIN | GRASPLAB_SENSE_JOINTS;
     i.command_channels = GRASPLAB_COMMAND_HAND_TWIST | GRASPLAB_COMMAND_FINGER_TARGETS | GRASPLAB_COMMAND_FINGER_TORQUE;
     return i;
@@ -62,10 +55,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     threshold_ = p.get("strain_threshold_counts");
     reference_delay_ = p.get("reference_delay_s");
     attractive_ = p.get("attractive_force_n");
-    gain_ = p.get("force_gain_mps_per_n");
-    deadband_ = p.get("deadband_n");
-    filter_hz_ = p.get("force_filter_hz");
-    max_speed_ = p.get("max_speed_mps");
+    compliance_.configure(p);
     grasp_torque_ = p.get("grasp_torque_nm");
     squeeze_ = p.get("squeeze_rad");
     envelop_torque_ = p.get("envelop_torque_nm");
@@ -75,7 +65,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
 
   void start(const grasplab::plugin::SensorFrame& frame) override {
     force_ref_ = frame.wristForcePalm();
-    filtered_n_ = 0.0;
+    compliance_.reset();
     for (int f = 0; f < 3; ++f) {
       const std::size_t i = static_cast<std::size_t>(f);
       strain_ref_[i] = frame.strain(f);
@@ -131,9 +121,8 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     }
     const double target_force = enveloping_ ? envelop_push_ : attractive_;
     const double f_n = (frame.wristForcePalm() - force_ref_).dot(Vec3(0, 0, 1));
-    const double alpha = filter_hz_ > 0 ? 1.0 - std::exp(-2.0 * M_PI * filter_hz_ * dt) : 1.0;
-    filtered_n_ += alpha * (f_n - filtered_n_);
-    const double v = std::clamp(gain_ * deadband(target_force - filtered_n_, deadband_), -max_speed_, max_speed_);
+    compliance_.filter(f_n, dt);
+    const double v = compliance_.velocity(target_force);
     command.handTwist(Vec3(0, 0, v), Vec3::Zero());
 
     bool done = enveloping_ ? frame.time() - envelop_start_ > 0.4 && settled(frame) : (all_there && all_final);
@@ -161,9 +150,10 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
   }
 
   bool envelop_ = false, enveloping_ = false, sent_torque_ = false;
-  double final_ = 2.3, step_ = 0.12, threshold_ = 50, attractive_ = 4, gain_ = 0.004, deadband_ = 0.5, filter_hz_ = 10;
-  double max_speed_ = 0.03, grasp_torque_ = 0.7, squeeze_ = 0.3, envelop_torque_ = 1.4, envelop_push_ = 12, timeout_ = 8;
-  double filtered_n_ = 0, envelop_start_ = 0, reference_delay_ = 0.15;
+  double final_ = 2.3, step_ = 0.03, threshold_ = 400, attractive_ = 4;
+  double grasp_torque_ = 0.7, squeeze_ = 0.3, envelop_torque_ = 1.4, envelop_push_ = 12, timeout_ = 8;
+  double envelop_start_ = 0, reference_delay_ = 0.15;
+  grasplab::plugin::ForceCompliance compliance_;
   Vec3 force_ref_ = Vec3::Zero();
   std::array<int, 3> strain_ref_{};
   std::array<bool, 3> stopped_{};

@@ -9,6 +9,7 @@
 // (strain |S - S_ref| above the threshold): with one finger down the hand turns about the axis
 // through its tip parallel to the line through the other two; with two, about the axis through
 // both tips, at a constant angular speed; until all three touch.
+#include <grasplab/compliance.hpp>
 #include <grasplab/landing_geometry.hpp>
 #include <grasplab/primitive.hpp>
 
@@ -18,11 +19,6 @@
 namespace {
 
 using grasplab::plugin::Vec3;
-
-double deadband(double x, double width) {
-  if (std::fabs(x) <= width) return 0.0;
-  return x > 0 ? x - width : x + width;
-}
 
 class CompliantLanding final : public grasplab::plugin::Primitive {
  public:
@@ -38,13 +34,10 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
         real("contact_release_fraction", 0.5, 0.0, 1.0, "", "a contact ends when |S - S_ref| falls below this fraction of the threshold"),
         grasplab::plugin::boolean("latch_contacts", true, "a finger once down counts as down (the force loop keeps it there)"),
         real("attractive_force_n", 6.0, 0.0, 30.0, "N", "F_t: fingertip push the hand settles at; drives the approach in free space"),
-        real("force_gain_mps_per_n", 0.004, 0.0, 0.2, "m/s/N", "K_fp: compliant velocity per newton of force error"),
-        real("deadband_n", 0.5, 0.0, 10.0, "N", "force errors smaller than this give no motion"),
-        real("force_filter_hz", 10.0, 0.0, 250.0, "Hz", "first-order low-pass on the wrist force (0: none)"),
-        real("max_speed_mps", 0.03, 0.001, 0.5, "m/s", "limit on the compliant velocity along the palm normal"),
         real("angular_speed_radps", 0.25, 0.0, 3.0, "rad/s", "rotation speed about the control axis"),
         real("timeout_s", 10.0, 0.1, 300.0, "s", "landing_timeout after this long"),
     };
+    for (auto& c : grasplab::plugin::complianceParameters()) i.parameters.push_back(c);
     i.sensor_channels = GRASPLAB_SENSE_WRIST_FT | GRASPLAB_SENSE_STRAIN | GRASPLAB_SENSE_HAND_POSE;
     i.command_channels = GRASPLAB_COMMAND_HAND_TWIST;
     return i;
@@ -56,10 +49,7 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
     release_ = p.get("contact_release_fraction");
     latch_ = p.get("latch_contacts") != 0.0;
     attractive_ = p.get("attractive_force_n");
-    gain_ = p.get("force_gain_mps_per_n");
-    deadband_ = p.get("deadband_n");
-    filter_hz_ = p.get("force_filter_hz");
-    max_speed_ = p.get("max_speed_mps");
+    compliance_.configure(p);
     angular_speed_ = p.get("angular_speed_radps");
     timeout_ = p.get("timeout_s");
   }
@@ -72,7 +62,7 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
       touch_time_[static_cast<std::size_t>(f)] = -1.0;
     }
     force_ref_ = frame.wristForcePalm();
-    filtered_n_ = 0.0;
+    compliance_.reset();
     order_.clear();
   }
 
@@ -102,9 +92,8 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
     }
     const Vec3 n(0, 0, 1);  // palm normal, palm frame
     const double f_n = (frame.wristForcePalm() - force_ref_).dot(n);
-    const double alpha = filter_hz_ > 0 ? 1.0 - std::exp(-2.0 * M_PI * filter_hz_ * dt) : 1.0;
-    filtered_n_ += alpha * (f_n - filtered_n_);
-    const double v = std::clamp(gain_ * deadband(attractive_ - filtered_n_, deadband_), -max_speed_, max_speed_);
+    compliance_.filter(f_n, dt);
+    const double v = compliance_.velocity(attractive_);
     const std::array<Vec3, 3> tips{frame.fingertip(0), frame.fingertip(1), frame.fingertip(2)};
     const grasplab::landing::ControlAxis a = grasplab::landing::controlAxis(tips, contact, n);
     const Vec3 omega = a.rotate ? Vec3(angular_speed_ * a.axis) : Vec3::Zero();
@@ -123,8 +112,8 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
     return s;
   }
 
-  double threshold_ = 50, attractive_ = 3, gain_ = 0.01, deadband_ = 0.5, max_speed_ = 0.05, angular_speed_ = 0.25, timeout_ = 10;
-  double filter_hz_ = 10, filtered_n_ = 0;
+  double threshold_ = 50, attractive_ = 6, angular_speed_ = 0.25, timeout_ = 10;
+  grasplab::plugin::ForceCompliance compliance_;
   int debounce_ = 2;
   std::array<int, 3> strain_ref_{}, seen_{};
   std::array<bool, 3> contact_{};

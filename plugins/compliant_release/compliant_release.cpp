@@ -5,6 +5,7 @@
 // the contact level F_r), and opens the fingers along their waypoints while the hand complies
 // with F_d = F - F_r (v = K_fp * deadband(-F_d)), holding the push at that level so that opening
 // neither presses the object into the surface nor lifts it. Then it retracts.
+#include <grasplab/compliance.hpp>
 #include <grasplab/primitive.hpp>
 
 #include <algorithm>
@@ -13,11 +14,6 @@
 namespace {
 
 using grasplab::plugin::Vec3;
-
-double deadband(double x, double width) {
-  if (std::fabs(x) <= width) return 0.0;
-  return x > 0 ? x - width : x + width;
-}
 
 class CompliantRelease final : public grasplab::plugin::Primitive {
  public:
@@ -35,12 +31,10 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
         real("max_descent_m", 0.25, 0.01, 1.0, "m", "release_failed when no surface within this"),
         real("open_inner_rad", 0.8, 0.0, 2.4, "rad", "inner-joint angle the fingers open to"),
         real("waypoint_step_rad", 0.02, 0.005, 1.0, "rad", "spacing of the opening waypoints"),
-        real("force_gain_mps_per_n", 0.004, 0.0, 0.2, "m/s/N", "K_fp while opening"),
-        real("deadband_n", 0.5, 0.0, 10.0, "N", "force errors smaller than this give no motion"),
-        real("force_filter_hz", 10.0, 0.0, 250.0, "Hz", "first-order low-pass on the wrist force (0: none)"),
         real("retract_m", 0.05, 0.0, 0.5, "m", "palm-normal retreat after opening"),
         real("timeout_s", 20.0, 0.1, 300.0, "s", "fails with timeout after this long"),
     };
+    for (auto& c : grasplab::plugin::complianceParameters()) i.parameters.push_back(c);
     i.sensor_channels = GRASPLAB_SENSE_WRIST_FT | GRASPLAB_SENSE_JOINTS | GRASPLAB_SENSE_HAND_POSE;
     i.command_channels = GRASPLAB_COMMAND_HAND_TWIST | GRASPLAB_COMMAND_FINGER_TARGETS;
     return i;
@@ -54,9 +48,7 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
     max_descent_ = p.get("max_descent_m");
     open_ = p.get("open_inner_rad");
     step_ = p.get("waypoint_step_rad");
-    gain_ = p.get("force_gain_mps_per_n");
-    deadband_ = p.get("deadband_n");
-    filter_hz_ = p.get("force_filter_hz");
+    compliance_.configure(p);
     retract_ = p.get("retract_m");
     timeout_ = p.get("timeout_s");
   }
@@ -64,7 +56,7 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
   void start(const grasplab::plugin::SensorFrame& frame) override {
     phase_ = Phase::Descend;
     start_force_ = frame.wristForcePalm();
-    filtered_n_ = 0.0;
+    compliance_.reset();
     start_pos_ = frame.palmPose().translation();
     for (int f = 0; f < 3; ++f) waypoint_[static_cast<std::size_t>(f)] = frame.fingerInner(f);
   }
@@ -74,14 +66,13 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
     const Vec3 palm = frame.palmPose().translation();
     // The push on the surface along the palm normal, against the free-air reading at the start.
     const double f_n = (frame.wristForcePalm() - start_force_).dot(n);
-    const double alpha = filter_hz_ > 0 ? 1.0 - std::exp(-2.0 * M_PI * filter_hz_ * dt) : 1.0;
-    filtered_n_ += alpha * (f_n - filtered_n_);
+    const double push = compliance_.filter(f_n, dt);
     switch (phase_) {
       case Phase::Descend:
-        if (filtered_n_ > contact_) {
+        if (push > contact_) {
           phase_ = Phase::Open;
           contact_time_ = frame.time();
-          contact_push_ = filtered_n_;  // F_r: the reading at the initial contact
+          contact_push_ = push;  // F_r: the reading at the initial contact
           command.handTwist(Vec3::Zero(), Vec3::Zero());
           break;
         }
@@ -101,8 +92,7 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
         // Comply with the surface: hold the push at the contact level (F_d = F - F_r with F_r
         // taken as the reading at the contact threshold), neither pressing the object in nor
         // lifting it while the fingers let go.
-        command.handTwist(std::clamp(gain_ * deadband(contact_push_ - filtered_n_, open_deadband_), -max_comply_, max_comply_) * n,
-                          Vec3::Zero());
+        command.handTwist(compliance_.velocity(contact_push_, open_deadband_, max_comply_) * n, Vec3::Zero());
         if (all_open) {
           phase_ = Phase::Retract;
           retract_from_ = palm;
@@ -125,8 +115,9 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
  private:
   enum class Phase { Descend, Open, Retract };
   Phase phase_ = Phase::Descend;
-  double descend_ = 0.02, contact_ = 1.5, max_descent_ = 0.25, open_ = 0.8, step_ = 0.05, gain_ = 0.004, deadband_ = 0.5;
-  double max_comply_ = 0.005, open_deadband_ = 8.0, contact_push_ = 0.0, filter_hz_ = 10, retract_ = 0.05, timeout_ = 15, filtered_n_ = 0, contact_time_ = -1;
+  double descend_ = 0.02, contact_ = 1.5, max_descent_ = 0.25, open_ = 0.8, step_ = 0.02;
+  double max_comply_ = 0.005, open_deadband_ = 8.0, contact_push_ = 0.0, retract_ = 0.05, timeout_ = 20, contact_time_ = -1;
+  grasplab::plugin::ForceCompliance compliance_;
   Vec3 start_force_ = Vec3::Zero(), start_pos_ = Vec3::Zero(), retract_from_ = Vec3::Zero();
   std::array<double, 3> waypoint_{};
 };

@@ -71,6 +71,10 @@ class Body {
   void resetJointPosition(int model_joint, double q);
   void resetJointPosition(const std::string& joint, double q);
 
+  // Makes cached link transforms and collider poses match joint positions written directly to
+  // the btMultiBody (set-up code that bypasses resetJointPosition).
+  void syncKinematics() { updateColliders(); }
+
   // The constraint that realises a joint's <mimic> coupling (nullptr when it has none). A
   // controller may switch it off (setMaxAppliedImpulse(0)) and on, as the BH8-280's TorqueSwitch
   // decouples a finger's outer link.
