@@ -50,11 +50,12 @@ void WristForceTorqueSensor::addAppliedForce(int link, const btVector3& force_wo
 void WristForceTorqueSensor::afterStep(double dt_s) {
   btMultiBody& mb = *multibody_;
   const int n = mb.getNumLinks();
-  std::vector<btVector3> w(static_cast<std::size_t>(n + 1)), v(static_cast<std::size_t>(n + 1));
+  v_.resize(static_cast<std::size_t>(n + 1));
+  w_.resize(static_cast<std::size_t>(n + 1));
+  std::vector<btVector3>& v = v_;
+  std::vector<btVector3>& w = w_;
   mb.compTreeLinkVelocities(w.data(), v.data());  // index 0: base; link l at l + 1; world frame
-  btAlignedObjectArray<btQuaternion> sq;
-  btAlignedObjectArray<btVector3> sm;
-  mb.forwardKinematics(sq, sm);
+  mb.forwardKinematics(scratch_q_, scratch_m_);
   const btVector3 g = world_->getGravity();
   const btTransform sensor = mb.getLink(link_).m_cachedWorldTransform * sensor_in_link_;
   const btVector3 o = sensor.getOrigin();
@@ -104,8 +105,8 @@ void WristForceTorqueSensor::afterStep(double dt_s) {
     torque -= (ap.point - o).cross(ap.force);
   }
   applied_.clear();
-  prev_v_ = v;
-  prev_w_ = w;
+  std::swap(prev_v_, v_);
+  std::swap(prev_w_, w_);
   const btMatrix3x3 to_sensor = sensor.getBasis().transpose();
   true_wrench_ = Wrench{to_sensor * force, to_sensor * torque};
 }

@@ -4,6 +4,8 @@
 // torque) exist for evaluation and are named as such.
 #pragma once
 
+#include <LinearMath/btAlignedObjectArray.h>
+#include <LinearMath/btQuaternion.h>
 #include <LinearMath/btVector3.h>
 
 #include <array>
@@ -76,6 +78,9 @@ class WristForceTorqueSensor {
   std::vector<int> hand_links_;       // the sensor link and its descendants
   std::vector<bool> in_hand_;         // per Bullet link
   std::vector<btVector3> prev_v_, prev_w_;  // link COM velocities after the previous step, world
+  std::vector<btVector3> v_, w_;            // this step's (kept to avoid allocating per step)
+  btAlignedObjectArray<btQuaternion> scratch_q_;
+  btAlignedObjectArray<btVector3> scratch_m_;
   std::vector<Applied> applied_;
   ForceTorqueSensorParams params_;
   RandomStream noise_;
