@@ -15,7 +15,7 @@ struct PipelineResult {
   double peak_force_n = 0.0;  // fingertip normal force during the grasp, ground truth
 };
 
-PipelineResult pickUp(const std::string& object, const std::string& mode) {
+PipelineResult pickUp(const std::string& object, const std::map<std::string, ParameterValue>& grasp_parameters) {
   test::TableScene scene({}, object);
   scene.session->setPreshape(HandPreshape{0.0, {1.0, 1.0, 1.0}});  // the cup, for every object
   const btVector3 com = scene.object->multibody().getBasePos();
@@ -27,7 +27,7 @@ PipelineResult pickUp(const std::string& object, const std::string& mode) {
   auto landing = test::makePrimitive("compliant_landing");
   r.landing = runPrimitive(*scene.session, *landing, 15.0).outcome;
   if (r.landing != "succeeded") return r;
-  auto grasp = test::makePrimitive("compliant_grasp", {{"mode", ParameterValue::of(mode)}});
+  auto grasp = test::makePrimitive("compliant_grasp", grasp_parameters);
   r.grasp = runPrimitive(*scene.session, *grasp, 15.0, [&](const grasplab_sensor_frame&, const PrimitiveStep&) {
               r.peak_force_n = std::max(r.peak_force_n, scene.peakFingerForce());
             }).outcome;
@@ -41,7 +41,7 @@ PipelineResult pickUp(const std::string& object, const std::string& mode) {
 class PinchAndLift : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(PinchAndLift, TheObjectRisesWithTheHand) {
-  const PipelineResult r = pickUp(GetParam(), "pinch");
+  const PipelineResult r = pickUp(GetParam(), {{"mode", ParameterValue::of(std::string("pinch"))}});
   EXPECT_EQ(r.landing, "succeeded");
   EXPECT_EQ(r.grasp, "succeeded");
   EXPECT_EQ(r.lift, "succeeded");
@@ -50,6 +50,17 @@ TEST_P(PinchAndLift, TheObjectRisesWithTheHand) {
 
 INSTANTIATE_TEST_SUITE_P(ObjectsGraspedToday, PinchAndLift, ::testing::Values("pen", "marker", "screwdriver", "maglite", "cellphone"),
                          [](const ::testing::TestParamInfo<const char*>& info) { return std::string(info.param); });
+
+TEST(EnvelopAndLift, ThePipeIsEnclosedByTheFingersAndLifted) {
+  // Paper Fig. 12: the pipe is enveloped. GraspLab's fingers close around it and lift it; they do
+  // not yet draw it against the palm (README). The envelop method closes with 0.5 N m before the
+  // envelop phase, below the TorqueSwitch's 0.6 N m, so that no finger breaks away on the table.
+  const PipelineResult r = pickUp("pipe", {{"mode", ParameterValue::of(std::string("envelop"))},
+                                           {"grasp_torque_nm", ParameterValue::of(0.5)}});
+  EXPECT_EQ(r.grasp, "succeeded");
+  EXPECT_EQ(r.lift, "succeeded");
+  EXPECT_GE(r.rise_m, 0.10) << "the pipe rose " << r.rise_m << " m";
+}
 
 TEST(CompliantRelease, PutsTheObjectBackOnTheTableLyingAsItLayWithoutOverload) {
   test::TableScene scene({}, "maglite");

@@ -1,5 +1,5 @@
 // lift_transport: lift the grasped object to a height above where the grasp ended, carry it by a
-// horizontal offset, and watch for a drop. A short pause once the hand is clear of the surface
+// horizontal offset, and watch for a drop. A 0.3 s pause once the hand is clear of the surface
 // weighs the load: the wrist force (hand plus object) and the squeezing fingers' strains are
 // recorded; the object is
 // "dropped" when the carried load falls by more than the drop force, when every finger loses its
@@ -30,7 +30,8 @@ class LiftTransport final : public grasplab::plugin::Primitive {
         real("hold_s", 0.5, 0.0, 30.0, "s", "hold at the target before finishing"),
         real("clearance_m", 0.02, 0.0, 0.5, "m", "rise after which the grasp's strains are recorded as the held reference"),
         real("drop_threshold_counts", 400, 1, 4000, "counts", "a finger lost its squeeze when its strain moves this far from the held reference"),
-        real("drop_force_n", 0.5, 0.01, 100.0, "N", "a fall of the carried load (along gravity) by this much is a drop"),
+        real("drop_force_n", 1.0, 0.01, 100.0, "N",
+             "a fall of the carried load (along gravity) by this much is a drop (static readings wander by up to about 0.6 N)"),
         real("timeout_s", 20.0, 0.1, 300.0, "s", "fails with timeout after this long"),
     };
     i.sensor_channels = GRASPLAB_SENSE_WRIST_FT | GRASPLAB_SENSE_STRAIN | GRASPLAB_SENSE_JOINTS | GRASPLAB_SENSE_HAND_POSE;
@@ -97,8 +98,12 @@ class LiftTransport final : public grasplab::plugin::Primitive {
     // while still (moving, the hand's own inertia swamps light objects).
     const bool holding = at_goal_since_ >= 0 && frame.time() - at_goal_since_ > 0.2;
     const bool lighter = holding && held_load_ - filtered_load_ > drop_force_;
-    if ((closed == 3 && frame.time() > 0.2) || released == 3 || lighter)
-      return grasplab::plugin::Status::failed("dropped").metric("held_load_n", held_load_);
+    const int signal = lighter ? 1 : released == 3 ? 2 : (closed == 3 && frame.time() > 0.2) ? 3 : 0;
+    if (signal != 0)  // drop_signal: 1 lighter load, 2 squeeze lost, 3 closed on nothing
+      return grasplab::plugin::Status::failed("dropped")
+          .metric("held_load_n", held_load_)
+          .metric("load_n", filtered_load_)
+          .metric("drop_signal", signal);
     if (holding && frame.time() - at_goal_since_ >= std::max(hold_, 0.2)) {
       command.handTwist(Vec3::Zero(), Vec3::Zero(), grasplab::plugin::TwistFrame::World);
       return grasplab::plugin::Status::succeeded().metric("lift_duration_s", frame.time()).metric("held_load_n", held_load_);
@@ -110,7 +115,7 @@ class LiftTransport final : public grasplab::plugin::Primitive {
  private:
   double lift_ = 0.15, speed_ = 0.06, hold_ = 0.5, timeout_ = 20, at_goal_since_ = -1, clearance_ = 0.02, drop_threshold_ = 100;
   bool has_held_ = false;
-  double drop_force_ = 0.5, held_load_ = 0, filtered_load_ = 0, weigh_since_ = -1;
+  double drop_force_ = 1.0, held_load_ = 0, filtered_load_ = 0, weigh_since_ = -1;
   std::array<int, 3> held_{};
   Vec3 offset_ = Vec3::Zero(), start_ = Vec3::Zero(), goal_ = Vec3::Zero();
 };
