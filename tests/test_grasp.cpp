@@ -18,9 +18,11 @@ struct PipelineResult {
 PipelineResult pickUp(const std::string& object, const std::map<std::string, ParameterValue>& grasp_parameters) {
   test::TableScene scene({}, object);
   scene.session->setPreshape(HandPreshape{0.0, {1.0, 1.0, 1.0}});  // the cup, for every object
-  const btVector3 com = scene.object->multibody().getBasePos();
+  // Centre over the object's grasp site (or its COM), palm x along the site's x.
+  const btTransform site = graspFrame(*scene.object);
+  const btVector3 ax = site.getBasis().getColumn(0);
   std::string why;
-  EXPECT_TRUE(scene.launch(btVector3(com.x(), com.y(), 0.0), 0.0, btQuaternion::getIdentity(), 0.03, &why)) << why;
+  EXPECT_TRUE(scene.launch(site.getOrigin(), std::atan2(ax.y(), ax.x()), btQuaternion::getIdentity(), 0.03, &why)) << why;
   for (int i = 0; i < 100; ++i) scene.session->advance();
   const double z0 = scene.object->multibody().getBasePos().z();
   PipelineResult r;
@@ -48,7 +50,7 @@ TEST_P(PinchAndLift, TheObjectRisesWithTheHand) {
   EXPECT_GE(r.rise_m, 0.10) << GetParam() << " rose " << r.rise_m << " m";
 }
 
-INSTANTIATE_TEST_SUITE_P(ObjectsGraspedToday, PinchAndLift, ::testing::Values("pen", "marker", "screwdriver", "maglite", "cellphone"),
+INSTANTIATE_TEST_SUITE_P(ObjectsGraspedToday, PinchAndLift, ::testing::Values("pen", "marker", "screwdriver", "maglite", "cellphone", "hammer"),
                          [](const ::testing::TestParamInfo<const char*>& info) { return std::string(info.param); });
 
 TEST(EnvelopAndLift, ThePipeIsEnclosedByTheFingersAndLifted) {

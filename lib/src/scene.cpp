@@ -24,6 +24,15 @@ btTransform restingPose(const RobotModel& object, int pose_index, const btTransf
   return surface_world * on_surface;
 }
 
+btTransform graspFrame(const Body& object) {
+  const RobotModel& m = object.model();
+  const btTransform root = object.rootPose();
+  if (!m.grasp_sites.empty()) return root * m.grasp_sites.front().in_link;
+  btTransform t = root;
+  t.setOrigin(root * m.links.front().inertial.principal_frame.getOrigin());
+  return t;
+}
+
 btTransform supportSurfaceFrame(const Body& body, int index) {
   const RobotModel& m = body.model();
   if (index < 0 || index >= static_cast<int>(m.support_surfaces.size()))

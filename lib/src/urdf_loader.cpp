@@ -376,6 +376,11 @@ void Loader::validateExtensions(const XMLElement* robot) {
         else if (!pose_names.insert(name).second) problem(c, "<grasplab> <natural_pose>", std::string("duplicate natural pose '") + name + "'");
         numbers(c, "xyz", 3, "<grasplab> <natural_pose>", v, &zero);
         numbers(c, "rpy", 3, "<grasplab> <natural_pose>", v, &zero);
+      } else if (n == "grasp_site") {
+        const char* name = c->Attribute("name");
+        if (!name || !*name) problem(c, "<grasplab> <grasp_site>", "missing attribute 'name'");
+        numbers(c, "xyz", 3, "<grasplab> <grasp_site>", v, &zero);
+        numbers(c, "rpy", 3, "<grasplab> <grasp_site>", v, &zero);
       } else if (n == "support_surface") {
         const char* link = c->Attribute("link");
         if (!link || !link_index_.count(link)) problem(c, "<grasplab> <support_surface>", "needs 'link' naming a link of this robot");
@@ -390,7 +395,7 @@ void Loader::validateExtensions(const XMLElement* robot) {
             problem(c, "<grasplab> <disable_collisions>", std::string("'") + a + "' must name a link of this robot");
         }
       } else {
-        problem(c, "<grasplab>", "unknown element <" + n + "> (natural_pose, support_surface, disable_collisions)");
+        problem(c, "<grasplab>", "unknown element <" + n + "> (natural_pose, grasp_site, support_surface, disable_collisions)");
       }
     }
   }
@@ -729,6 +734,9 @@ std::shared_ptr<const RobotModel> Loader::run() {
       if (n == "natural_pose") {
         parseNumbers(c->Attribute("rpy") ? c->Attribute("rpy") : "0 0 0", rpy);
         model_->natural_poses.push_back(NaturalPose{c->Attribute("name"), transformFromRpy(btVector3(xyz[0], xyz[1], xyz[2]), btVector3(rpy[0], rpy[1], rpy[2]))});
+      } else if (n == "grasp_site") {
+        parseNumbers(c->Attribute("rpy") ? c->Attribute("rpy") : "0 0 0", rpy);
+        model_->grasp_sites.push_back(GraspSite{c->Attribute("name"), transformFromRpy(btVector3(xyz[0], xyz[1], xyz[2]), btVector3(rpy[0], rpy[1], rpy[2]))});
       } else if (n == "support_surface") {
         parseNumbers(c->Attribute("normal") ? c->Attribute("normal") : "0 0 1", normal);
         const int l = link_index_.at(c->Attribute("link"));

@@ -93,6 +93,14 @@ struct NaturalPose {
   btTransform on_surface = btTransform::getIdentity();
 };
 
+// Where on an object the hand should centre itself for a grasp (in the object's root link frame):
+// the launch pose puts the palm above `in_link`'s origin with the palm x axis along its x axis.
+// Objects without one are grasped about their centre of mass along their link x axis.
+struct GraspSite {
+  std::string name;
+  btTransform in_link = btTransform::getIdentity();
+};
+
 // A flat support surface a scene declares (for example a table top): point and outward normal in
 // its link's frame.
 struct SupportSurface {
@@ -111,6 +119,7 @@ struct RobotModel {
   int root_link = 0;
   std::vector<Frame> frames;            // folded massless links
   std::vector<NaturalPose> natural_poses;
+  std::vector<GraspSite> grasp_sites;
   std::vector<SupportSurface> support_surfaces;
   std::vector<std::pair<int, int>> disabled_collisions;  // link index pairs that never collide
   double collision_margin_m = 0.001;    // margin the hulls were shrunk by

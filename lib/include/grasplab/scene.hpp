@@ -15,6 +15,10 @@ class Body;
 // Throws std::out_of_range for a missing pose.
 btTransform restingPose(const RobotModel& object, int pose_index, const btTransform& surface_world);
 
+// Where to centre a grasp on an object, in the world: its first grasp site, or else its root
+// link's frame moved to the centre of mass.
+btTransform graspFrame(const Body& object);
+
 // Frame (origin on the surface, z along the outward normal, x as close to the link's x as the
 // normal allows) of a body's declared support surface `index`, in the world.
 btTransform supportSurfaceFrame(const Body& body, int index);
