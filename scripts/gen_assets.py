@@ -678,7 +678,8 @@ def gen_objects():
     body = (inertial_xml(p) + shape_xml(cyl_geom(hr3, hlen), (hlen / 2, 0, 0), cyl_x, name="handle")
             + shape_xml(mesh_geom("meshes/shovel_blade.obj"), name="blade") + contact_xml("wood"))
     write(os.path.join(d, "shovel.urdf"),
-          object_urdf("shovel", body, [natural_pose_xml("lying", (0, 0, hr3), (0, 0, 0))],
+          object_urdf("shovel", body, [natural_pose_xml("lying", (0, 0, hr3), (0, 0, 0)),
+                                       "    <grasp_site name=\"handle\" xyz=\"0.62 0 0\" rpy=\"0 0 0\"/>\n"],
                       "Shovel: 1.0 m, 1.65 kg (EST), wooden handle and a dished steel blade"))
 
 

@@ -29,7 +29,8 @@ struct TableScene {
   btTransform surface;  // table top frame, world
 
   // The surface at z = 0.10 m under the palm-down pose.
-  explicit TableScene(const SessionParams& params = {}, const std::string& object_name = "") {
+  // `object_yaw` turns the object about the surface normal (rad) where it is placed.
+  explicit TableScene(const SessionParams& params = {}, const std::string& object_name = "", double object_yaw = 0.0) {
     world = std::make_unique<World>(PhysicsSettings{}, options().materials);
     table = &world->addBody(load("scenes/table.urdf"), btTransform(btQuaternion::getIdentity(), btVector3(0.75, 0.0, 0.10)),
                             BodyOptions{"table", true, false});
@@ -40,6 +41,7 @@ struct TableScene {
       auto model = load("objects/" + object_name + ".urdf");
       btTransform on_table = surface;
       on_table.getOrigin() += btVector3(-0.19, 0.0, 0.0);  // under the palm-down pose
+      on_table.setBasis(on_table.getBasis() * btMatrix3x3(btQuaternion(btVector3(0, 0, 1), object_yaw)));
       object = &world->addBody(model, restingPose(*model, 0, on_table), BodyOptions{object_name, false, true});
     }
     session = std::make_unique<RobotSession>(*world, *robot, params);

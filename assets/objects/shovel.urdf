@@ -29,5 +29,6 @@
   </link>
   <grasplab>
     <natural_pose name="lying" xyz="0 0 0.0175" rpy="0 0 0"/>
+    <grasp_site name="handle" xyz="0.62 0 0" rpy="0 0 0"/>
   </grasplab>
 </robot>
