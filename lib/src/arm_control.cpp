@@ -153,7 +153,9 @@ void OperationalSpaceController::refreshPayload() {
     if (mb.getLink(l).m_dofCount > 0) s.payload_q.push_back(mb.getJointPos(l));
   }
   s.chain.segments[static_cast<std::size_t>(s.tip_segment)].setInertia(total);
-  s.buildSolvers();
+  // The KDL solvers hold a reference to the chain and read segment inertias on every call, so
+  // they are built once and see the new payload without being rebuilt.
+  if (!s.dyn) s.buildSolvers();
 }
 
 void OperationalSpaceController::reset(const std::vector<double>& q) {

@@ -16,6 +16,7 @@
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
 #include <algorithm>
+#include <map>
 #include <cstring>
 
 #include "grasplab/error.hpp"
@@ -67,7 +68,7 @@ class ContactMaterialWorld : public btMultiBodyDynamicsWorld {
       const int ia = m->getBody0()->getUserIndex();
       const int ib = m->getBody1()->getUserIndex();
       if (ia < 0 || ib < 0) continue;
-      const ContactCoefficients c = coefficients(static_cast<std::size_t>(ia), static_cast<std::size_t>(ib));
+      const ContactCoefficients& c = coefficients(static_cast<std::size_t>(ia), static_cast<std::size_t>(ib));
       for (int k = 0; k < m->getNumContacts(); ++k) {
         btManifoldPoint& p = m->getContactPoint(k);
         p.m_combinedFriction = c.lateral_friction;
@@ -85,7 +86,17 @@ class ContactMaterialWorld : public btMultiBodyDynamicsWorld {
   }
 
  private:
-  ContactCoefficients coefficients(std::size_t a, std::size_t b) {
+  // Per collider pair, computed once: the combination looks up material names, too slow to
+  // repeat for every manifold at every step.
+  const ContactCoefficients& coefficients(std::size_t a, std::size_t b) {
+    const auto key = std::make_pair(std::min(a, b), std::max(a, b));
+    auto it = cache_.find(key);
+    if (it == cache_.end()) it = cache_.emplace(key, combineColliders(a, b)).first;
+    return it->second;
+  }
+  std::map<std::pair<std::size_t, std::size_t>, ContactCoefficients> cache_;
+
+  ContactCoefficients combineColliders(std::size_t a, std::size_t b) const {
     const ColliderInfo& x = (*infos)[a];
     const ColliderInfo& y = (*infos)[b];
     ContactCoefficients c = MaterialTable::combine(x.coefficients, y.coefficients);
