@@ -27,10 +27,12 @@ pkg_check_modules(URDFDOM REQUIRED IMPORTED_TARGET urdfdom)
 pkg_check_modules(TINYXML2 REQUIRED IMPORTED_TARGET tinyxml2)
 pkg_check_modules(ASSIMP REQUIRED IMPORTED_TARGET assimp)
 pkg_check_modules(KDL REQUIRED IMPORTED_TARGET orocos-kdl)
+pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(Threads REQUIRED)
 
 set(GRASPLAB_WARNINGS -Wall -Wextra)
 if(GRASPLAB_WERROR)
@@ -41,6 +43,7 @@ set(GRASPLAB_INSTALL_ASSETS_DIR "${CMAKE_INSTALL_DATADIR}/grasplab/assets")  # r
 
 add_subdirectory(lib)
 add_subdirectory(plugins)
+add_subdirectory(experiments)
 
 if(GRASPLAB_BUILD_TESTS)
   enable_testing()

@@ -17,6 +17,10 @@ add_library(grasplab SHARED
   src/robot_session.cpp
   src/sensors.cpp
   src/scene.cpp
+  src/experiment_toml.cpp
+  src/sha256.cpp
+  src/study.cpp
+  src/trial.cpp
   src/urdf_loader.cpp
   src/world.cpp
 )
@@ -34,10 +38,10 @@ target_compile_definitions(grasplab PRIVATE
   GRASPLAB_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}/grasplab/plugins")
 target_link_libraries(grasplab
   PUBLIC PkgConfig::BULLET Eigen3::Eigen ${CMAKE_DL_LIBS}
-  PRIVATE PkgConfig::URDFDOM PkgConfig::TINYXML2 PkgConfig::ASSIMP PkgConfig::KDL tomlplusplus::tomlplusplus)
+  PRIVATE PkgConfig::URDFDOM PkgConfig::TINYXML2 PkgConfig::ASSIMP PkgConfig::KDL PkgConfig::SQLITE3 tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads)
 set_target_properties(grasplab PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 
-add_executable(grasplab_cli cli/main.cpp cli/inspect.cpp cli/smoke.cpp cli/plugins.cpp)
+add_executable(grasplab_cli cli/main.cpp cli/inspect.cpp cli/smoke.cpp cli/plugins.cpp cli/study.cpp)
 set_target_properties(grasplab_cli PROPERTIES OUTPUT_NAME grasplab)
 target_compile_options(grasplab_cli PRIVATE ${GRASPLAB_WARNINGS})
 target_link_libraries(grasplab_cli PRIVATE grasplab nlohmann_json::nlohmann_json CLI11::CLI11)

@@ -63,3 +63,15 @@ add_dependencies(test_landing compliant_landing)
 grasplab_test(test_grasp physics test_grasp.cpp)
 target_compile_definitions(test_grasp PRIVATE GRASPLAB_BUILT_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
 add_dependencies(test_grasp compliant_landing compliant_grasp lift_transport compliant_release)
+
+grasplab_test(test_study study test_study.cpp)
+target_compile_definitions(test_study PRIVATE GRASPLAB_BUILT_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
+add_dependencies(test_study compliant_landing compliant_grasp lift_transport compliant_release)
+
+# Study runs through the program: kill -9 and --resume, the folder lock; every shipped descriptor.
+add_test(NAME study.faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_study_faults.sh $<TARGET_FILE:grasplab_cli>
+         ${CMAKE_CURRENT_SOURCE_DIR}/data/studies/kill_resume.toml)
+set_tests_properties(study.faults PROPERTIES LABELS study TIMEOUT 300 ENVIRONMENT "GRASPLAB_ASSETS=${PROJECT_SOURCE_DIR}/assets")
+add_test(NAME study.experiments_smoke COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_experiments_smoke.sh $<TARGET_FILE:grasplab_cli>
+         ${PROJECT_SOURCE_DIR}/experiments $<TARGET_FILE:grasplab_cpp_quickstart>)
+set_tests_properties(study.experiments_smoke PROPERTIES LABELS study TIMEOUT 600 ENVIRONMENT "GRASPLAB_ASSETS=${PROJECT_SOURCE_DIR}/assets")

@@ -19,6 +19,8 @@ using Action = std::function<int()>;
 Action addInspect(CLI::App& app, const CommonOptions& common);
 Action addSmoke(CLI::App& app, const CommonOptions& common);
 Action addPlugins(CLI::App& app, const CommonOptions& common);
+Action addValidate(CLI::App& app, const CommonOptions& common);
+Action addRun(CLI::App& app, const CommonOptions& common);
 
 // Resolved asset directory; throws InputError when there is none.
 std::string assetDirectory(const CommonOptions& common);

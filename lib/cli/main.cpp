@@ -45,6 +45,16 @@ int main(int argc, char** argv) {
     CLI::App* sub = app.add_subcommand("plugins", "list the primitive plugins and their parameters");
     actions[sub] = cli::addPlugins(*sub, common);
   }
+  {
+    CLI::App* sub = app.add_subcommand("validate", "check an experiment descriptor without running it");
+    add_common(sub);
+    actions[sub] = cli::addValidate(*sub, common);
+  }
+  {
+    CLI::App* sub = app.add_subcommand("run", "run a study headlessly: results.sqlite, summary.json, trials.csv");
+    add_common(sub);
+    actions[sub] = cli::addRun(*sub, common);
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

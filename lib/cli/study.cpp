@@ -1,0 +1,149 @@
+// grasplab validate FILE and grasplab run FILE: thin layers over experiment_toml.hpp and
+// study.hpp. Signal handling lives here (the library takes a stop flag).
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdio>
+#include <iomanip>
+#include <iostream>
+#include <sstream>
+
+#include "commands.hpp"
+#include "grasplab/experiment_toml.hpp"
+#include "grasplab/study.hpp"
+
+namespace grasplab::cli {
+namespace {
+
+// Set by SIGINT/SIGTERM; the first signal lets running trials finish, a second one kills.
+std::atomic<bool> g_stop_requested{false};
+
+extern "C" void onStopSignal(int signal) {
+  g_stop_requested.store(true);
+  std::signal(signal, SIG_DFL);
+}
+
+struct StudyCommand {
+  std::string file;
+  std::string out;
+  int jobs = 1;
+  int trials = 0;
+  long long seed = -1;
+  bool resume = false;
+  std::string trace = "0";
+};
+
+ExperimentSpec loadSpec(const StudyCommand& cmd, const CommonOptions& common) {
+  ExperimentSpec spec = loadExperimentFile(cmd.file);
+  if (!common.assets.empty() && spec.asset_directory.empty()) spec.asset_directory = common.assets;
+  if (cmd.trials > 0) {
+    spec.trials_per_condition = cmd.trials;
+    for (ObjectSpec& o : spec.objects) o.trials = 0;
+  }
+  if (cmd.seed >= 0) spec.seed = static_cast<std::uint64_t>(cmd.seed);
+  return spec;
+}
+
+std::string duration(double s) {
+  std::ostringstream o;
+  const long long t = static_cast<long long>(s + 0.5);
+  if (t >= 3600) o << t / 3600 << "h" << std::setw(2) << std::setfill('0') << (t % 3600) / 60 << "m";
+  else if (t >= 60) o << t / 60 << "m" << std::setw(2) << std::setfill('0') << t % 60 << "s";
+  else o << t << "s";
+  return o.str();
+}
+
+}  // namespace
+
+Action addValidate(CLI::App& app, const CommonOptions& common) {
+  auto cmd = std::make_shared<StudyCommand>();
+  app.add_option("file", cmd->file, "experiment descriptor (TOML)")->required();
+  return [cmd, &common]() {
+    const ExperimentSpec spec = loadSpec(*cmd, common);
+    const PluginRegistry plugins(PluginRegistry::defaultDirectories());
+    const CompiledStudy study = compileStudy(spec, plugins);
+    int trials = 0;
+    const auto conditions = expandConditions(study);
+    for (const Condition& c : conditions) trials += c.trials;
+    std::cout << cmd->file << ": valid: study '" << spec.name << "', " << conditions.size() << " conditions, " << trials
+              << " trials\n";
+    return 0;
+  };
+}
+
+Action addRun(CLI::App& app, const CommonOptions& common) {
+  auto cmd = std::make_shared<StudyCommand>();
+  app.add_option("file", cmd->file, "experiment descriptor (TOML)")->required();
+  app.add_option("--out", cmd->out, "output folder (default: results/<study>/)");
+  app.add_option("-j,--jobs", cmd->jobs, "worker threads")->check(CLI::Range(1, 1024));
+  app.add_option("--trials", cmd->trials, "trials per condition (overrides the descriptor)")->check(CLI::Range(1, 1000000));
+  app.add_option("--seed", cmd->seed, "study seed (overrides the descriptor)")->check(CLI::NonNegativeNumber);
+  app.add_flag("--resume", cmd->resume, "run only the trials missing from --out");
+  app.add_option("--trace", cmd->trace, "write control-rate traces of the first N trials of each condition (N or 'all')");
+  return [cmd, &common]() {
+    const ExperimentSpec spec = loadSpec(*cmd, common);
+    int trace = 0;
+    if (cmd->trace == "all") {
+      trace = -1;
+    } else {
+      try {
+        std::size_t used = 0;
+        trace = std::stoi(cmd->trace, &used);
+        if (used != cmd->trace.size() || trace < 0) throw std::invalid_argument("");
+      } catch (const std::exception&) {
+        throw InputError(SourceLocation{"--trace", 0, 0, ""}, "must be a number >= 0 or 'all' (got '" + cmd->trace + "')");
+      }
+    }
+    const PluginRegistry plugins(PluginRegistry::defaultDirectories());
+    const CompiledStudy study = compileStudy(spec, plugins);
+
+    StudyOptions options;
+    options.out_dir = cmd->out;
+    options.jobs = cmd->jobs;
+    options.resume = cmd->resume;
+    options.trace_trials = trace;
+    options.stop = &g_stop_requested;
+    const bool terminal = ::isatty(STDERR_FILENO);
+    auto last_line = std::chrono::steady_clock::now();
+    options.progress = [&](const StudyProgress& p) {
+      const double fraction = p.total ? static_cast<double>(p.done) / p.total : 1.0;
+      std::ostringstream line;
+      line << p.done << "/" << p.total << " trials, " << p.successes << " successes";
+      if (p.eta_s >= 0) line << ", " << duration(p.elapsed_s) << " elapsed, ETA " << duration(p.eta_s);
+      if (terminal) {
+        const int width = 30, filled = static_cast<int>(fraction * width);
+        std::cerr << "\r[" << std::string(static_cast<std::size_t>(filled), '#') << std::string(static_cast<std::size_t>(width - filled), '.')
+                  << "] " << line.str() << "   " << std::flush;
+      } else {
+        const auto now = std::chrono::steady_clock::now();
+        if (now - last_line > std::chrono::seconds(10) || p.done == p.total) {
+          std::cerr << "progress: " << line.str() << "\n";
+          last_line = now;
+        }
+      }
+    };
+    std::signal(SIGINT, onStopSignal);
+    std::signal(SIGTERM, onStopSignal);
+    StudyResult r;
+    try {
+      r = runStudy(study, options);
+    } catch (const StudyBusyError& e) {
+      std::cerr << "grasplab run: " << e.what() << "\n";
+      return 3;
+    }
+    if (terminal) std::cerr << "\n";
+    std::cout << "study '" << r.summary.study << "' -> " << r.out_dir << " (" << r.trials_run << " trials run";
+    if (r.trials_resumed) std::cout << ", " << r.trials_resumed << " from an earlier run";
+    std::cout << ")\n\n" << summaryTable(r.summary);
+    if (r.interrupted) {
+      std::cerr << "grasplab run: interrupted; finished trials are saved. Continue with: grasplab run " << cmd->file
+                << " --out " << r.out_dir << " --resume\n";
+      return 130;
+    }
+    return 0;
+  };
+}
+
+}  // namespace grasplab::cli

@@ -1,0 +1,96 @@
+// The headless study runner: every trial of every condition, on N threads, each trial's row
+// committed to results.sqlite as it finishes, resumable after an interruption, summarised into
+// success rates with Wilson 95% intervals.
+//
+// Output folder (StudyOptions::out_dir):
+//   results.sqlite   one row per trial + the descriptor, its SHA-256, GraspLab and plugin versions
+//   summary.json     per condition: trials, successes, rate, ci95, failures, peak fingertip force
+//   trials.csv       one line per trial
+//   traces/*.csv     control-rate time series of the traced trials
+//   .lock            held while a run writes the folder; a second run refuses
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <optional>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "grasplab/trial.hpp"
+
+namespace grasplab {
+
+struct StudyProgress {
+  int done = 0;        // trials finished in this run and before it (resumed)
+  int total = 0;
+  int successes = 0;
+  int resumed = 0;     // of `done`, found in the results from an earlier run
+  double elapsed_s = 0.0;  // wall time of this run
+  double eta_s = -1.0;     // estimate of the remaining wall time; -1 when unknown
+};
+
+struct StudyOptions {
+  std::string out_dir;     // the output folder; created when missing
+  int jobs = 1;            // worker threads
+  bool resume = false;     // keep the trials already in out_dir and run only the missing ones
+  int trace_trials = 0;    // trace the first N trials of each condition; -1: every trial
+  const std::atomic<bool>* stop = nullptr;  // when it becomes true no new trial starts
+  std::function<void(const StudyProgress&)> progress;  // called after each trial, under a lock
+};
+
+struct ConditionSummary {
+  Condition condition;
+  int trials = 0;       // finished trials of the condition
+  int successes = 0;
+  double success_rate = 0.0;
+  std::array<double, 2> ci95{0.0, 1.0};           // Wilson score interval
+  std::map<std::string, int> failures;            // outcome -> count (success not included)
+  double peak_fingertip_force_median_n = 0.0;
+  double peak_fingertip_force_max_n = 0.0;
+};
+
+struct StudySummary {
+  std::string study;
+  std::uint64_t seed = 0;
+  std::string descriptor_sha256;
+  bool complete = false;  // every trial of every condition has a row
+  std::vector<ConditionSummary> conditions;
+};
+
+struct StudyResult {
+  StudySummary summary;
+  std::string out_dir;
+  bool interrupted = false;
+  int trials_run = 0;      // in this run
+  int trials_resumed = 0;  // found from an earlier run
+};
+
+// The output folder is in use by another run (its lock is held).
+class StudyBusyError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Runs (or resumes) a study. Throws InputError when out_dir holds another study or holds results
+// and `resume` is not set; StudyBusyError when another run holds the folder.
+StudyResult runStudy(const CompiledStudy& study, const StudyOptions& options);
+
+// Reads a finished or partial study's rows back from DIR/results.sqlite.
+std::vector<TrialRecord> readTrialRecords(const std::string& out_dir);
+
+StudySummary summarize(const CompiledStudy& study, const std::vector<TrialRecord>& records);
+std::string summaryJson(const StudySummary& summary);  // the summary.json document
+std::string summaryTable(const StudySummary& summary);  // the table printed on stdout
+std::string trialsCsv(const CompiledStudy& study, const std::vector<TrialRecord>& records);
+
+// Wilson score interval for k successes in n trials at z (1.96: 95%); [0, 1] for n = 0.
+std::array<double, 2> wilsonInterval(int k, int n, double z = 1.959963984540054);
+
+// SHA-256 of `bytes` as 64 lowercase hex digits (FIPS 180-4).
+std::string sha256Hex(const std::string& bytes);
+
+}  // namespace grasplab

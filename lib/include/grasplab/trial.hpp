@@ -1,0 +1,104 @@
+// One trial of a study: a fresh world built from models compiled once per study, the object
+// placed and the scene perceived from the trial's own seed, the hand launched, the method's
+// primitives run, and the outcome judged on ground truth.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "grasplab/experiment.hpp"
+#include "grasplab/materials.hpp"
+#include "grasplab/model.hpp"
+#include "grasplab/plugin_host.hpp"
+
+namespace grasplab {
+
+// A study with everything loaded and checked: models parsed once, plugins found and their
+// parameters resolved. Immutable and shared by every trial (and every thread).
+struct CompiledStudy {
+  struct Step {
+    StepSpec spec;
+    std::shared_ptr<PluginLibrary> plugin;
+    std::vector<double> parameter_values;  // in the plugin's declaration order
+  };
+  ExperimentSpec spec;
+  std::string asset_directory;
+  MaterialTable materials;
+  std::shared_ptr<const RobotModel> robot, table;
+  std::vector<std::shared_ptr<const RobotModel>> objects;  // parallel to spec.objects
+  std::vector<PerceptionErrorSpec> perception;             // spec.perception, or one level "exact"
+  std::vector<std::vector<Step>> methods;                  // parallel to spec.methods
+};
+
+// Loads and checks everything; throws InputError listing every problem (file and location).
+CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plugins);
+
+// One cell of the crossed factors.
+struct Condition {
+  int index = 0;
+  std::string id;  // "object=maglite,preshape=cup,perception=table1,method=compliant"
+  int object = 0, preshape = 0, perception = 0, method = 0;  // indices into the compiled study
+  int trials = 0;
+  std::vector<std::pair<std::string, std::string>> factors;  // name -> level, in factor order
+};
+
+// Object x preshape x perception x method, each over its factor levels (all entries when the
+// factor is not given).
+std::vector<Condition> expandConditions(const CompiledStudy& study);
+
+// The seed of trial `trial_index` under `condition`. It depends on the study seed, the
+// condition's factors except the method, and the index, so that every method sees the same
+// placement, perception and sensor noise for the same trial (common random numbers).
+std::uint64_t trialSeed(const CompiledStudy& study, const Condition& condition, int trial_index);
+
+// What a trial produced. Forces in N, lengths in m, times in s.
+struct TrialRecord {
+  std::string condition_id;
+  int trial_index = 0;
+  std::uint64_t seed = 0;
+  std::string outcome;       // "success" or a failure class (see README)
+  std::string reason;        // free text for failures
+  std::string failed_step;   // plugin that ended the trial, "" when none
+  double peak_fingertip_force_n = 0.0;  // ground truth, largest per-finger normal force
+  double peak_wrist_force_n = 0.0;      // |F - F_launch| of the wrist sensor reading
+  double object_rise_m = 0.0;           // object COM rise at the end of the lift (ground truth)
+  double transport_error_m = NAN;       // horizontal lag of the object behind the carry
+  double placement_error_m = NAN;       // horizontal, where released vs where carried
+  double placement_tilt_rad = NAN;      // change of the long axis elevation over the trial
+  std::string touch_order;              // e.g. "2,1,3" (fingers 1..3) from the landing's metrics
+  std::vector<std::pair<std::string, double>> durations_s;  // per step, by plugin name
+  std::vector<std::pair<std::string, double>> metrics;      // "plugin.metric" -> value
+  std::vector<std::pair<std::string, double>> samples;      // what was drawn: placement, errors
+  double sim_time_s = 0.0;
+  double wall_time_s = 0.0;             // not reproducible; excluded from comparisons
+  std::uint64_t final_state_hash = 0;   // World::stateHash() at the end of the trial
+  std::vector<std::pair<double, std::uint64_t>> state_hashes;  // (world time, hash) at each step's end
+};
+
+// One control cycle, for traces. Commanded values in the palm frame; heights in the world.
+struct TraceRow {
+  double t = 0.0;                        // s since the first primitive started
+  const char* primitive = "";
+  double wrist_force[3]{};               // N, sensor frame
+  int strain[3]{};                       // counts
+  int contact[3]{};                      // ground truth: finger touches anything (0/1)
+  double hand_v[3]{}, hand_w[3]{};       // commanded palm twist, m/s and rad/s
+  double finger_q[3]{}, finger_target[3]{};  // inner joints, rad
+  int finger_reached[3]{}, finger_stuck[3]{};
+  double palm_height = 0.0;              // m above the true table top (palm origin)
+  double object_z = 0.0;                 // m, object frame origin, world
+};
+using TraceSink = std::function<void(const TraceRow&)>;
+
+// Runs one trial. Never throws for what happens inside the simulation: plugin errors, timeouts
+// and blow-ups become outcomes.
+TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int trial_index, const TraceSink& trace = {});
+
+// Every outcome a trial can have, "success" first.
+const std::vector<std::string>& trialOutcomes();
+
+}  // namespace grasplab

@@ -1,0 +1,579 @@
+#include "grasplab/study.hpp"
+
+#include <fcntl.h>
+#include <sqlite3.h>
+#include <sys/file.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+#include <thread>
+
+#include "grasplab/version.hpp"
+
+namespace grasplab {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// ---------------------------------------------------------------------------------------------
+// results.sqlite
+
+class Database {
+ public:
+  explicit Database(const std::string& path) {
+    if (sqlite3_open_v2(path.c_str(), &db_, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX, nullptr) != SQLITE_OK) {
+      const std::string why = db_ ? sqlite3_errmsg(db_) : "out of memory";
+      sqlite3_close(db_);
+      db_ = nullptr;
+      throw InputError(SourceLocation{path, 0, 0, ""}, "cannot open the results database: " + why);
+    }
+    sqlite3_busy_timeout(db_, 5000);
+  }
+  ~Database() { sqlite3_close(db_); }
+  Database(const Database&) = delete;
+  Database& operator=(const Database&) = delete;
+
+  void exec(const std::string& sql) {
+    char* err = nullptr;
+    if (sqlite3_exec(db_, sql.c_str(), nullptr, nullptr, &err) != SQLITE_OK) {
+      const std::string why = err ? err : "unknown error";
+      sqlite3_free(err);
+      throw std::runtime_error("results database: " + why + " (in: " + sql.substr(0, 60) + ")");
+    }
+  }
+
+  struct Statement {
+    sqlite3_stmt* s = nullptr;
+    ~Statement() { sqlite3_finalize(s); }
+  };
+  void prepare(Statement& st, const std::string& sql) {
+    if (sqlite3_prepare_v2(db_, sql.c_str(), -1, &st.s, nullptr) != SQLITE_OK)
+      throw std::runtime_error(std::string("results database: ") + sqlite3_errmsg(db_));
+  }
+  sqlite3* handle() { return db_; }
+
+ private:
+  sqlite3* db_ = nullptr;
+};
+
+const char* kSchema = R"sql(
+CREATE TABLE IF NOT EXISTS study (key TEXT PRIMARY KEY, value TEXT NOT NULL);
+CREATE TABLE IF NOT EXISTS trials (
+  condition_id TEXT NOT NULL,
+  trial_index INTEGER NOT NULL,
+  seed TEXT NOT NULL,
+  outcome TEXT NOT NULL,
+  reason TEXT NOT NULL,
+  failed_step TEXT NOT NULL,
+  peak_fingertip_force_n REAL,
+  peak_wrist_force_n REAL,
+  object_rise_m REAL,
+  transport_error_m REAL,
+  placement_error_m REAL,
+  placement_tilt_rad REAL,
+  touch_order TEXT NOT NULL,
+  durations_json TEXT NOT NULL,
+  metrics_json TEXT NOT NULL,
+  samples_json TEXT NOT NULL,
+  state_hashes_json TEXT NOT NULL,
+  sim_time_s REAL,
+  wall_time_s REAL,
+  final_state_hash TEXT NOT NULL,
+  PRIMARY KEY (condition_id, trial_index));
+)sql";
+
+json pairsToJson(const std::vector<std::pair<std::string, double>>& pairs) {
+  json j = json::array();
+  for (const auto& [k, v] : pairs) j.push_back({k, std::isfinite(v) ? json(v) : json(nullptr)});
+  return j;
+}
+std::vector<std::pair<std::string, double>> pairsFromJson(const std::string& text) {
+  std::vector<std::pair<std::string, double>> out;
+  for (const json& e : json::parse(text)) out.emplace_back(e.at(0).get<std::string>(), e.at(1).is_null() ? NAN : e.at(1).get<double>());
+  return out;
+}
+std::string hex64(std::uint64_t v) {
+  std::ostringstream s;
+  s << std::hex << std::setw(16) << std::setfill('0') << v;
+  return s.str();
+}
+
+void bindReal(sqlite3_stmt* s, int i, double v) {
+  if (std::isfinite(v)) sqlite3_bind_double(s, i, v);
+  else sqlite3_bind_null(s, i);
+}
+void bindText(sqlite3_stmt* s, int i, const std::string& v) { sqlite3_bind_text(s, i, v.c_str(), static_cast<int>(v.size()), SQLITE_TRANSIENT); }
+double columnReal(sqlite3_stmt* s, int i) { return sqlite3_column_type(s, i) == SQLITE_NULL ? NAN : sqlite3_column_double(s, i); }
+std::string columnText(sqlite3_stmt* s, int i) {
+  const unsigned char* t = sqlite3_column_text(s, i);
+  return t ? reinterpret_cast<const char*>(t) : "";
+}
+
+void insertTrial(Database& db, const TrialRecord& r) {
+  Database::Statement st;
+  db.prepare(st, "INSERT INTO trials VALUES (?1,?2,?3,?4,?5,?6,?7,?8,?9,?10,?11,?12,?13,?14,?15,?16,?17,?18,?19,?20)");
+  bindText(st.s, 1, r.condition_id);
+  sqlite3_bind_int(st.s, 2, r.trial_index);
+  bindText(st.s, 3, std::to_string(r.seed));
+  bindText(st.s, 4, r.outcome);
+  bindText(st.s, 5, r.reason);
+  bindText(st.s, 6, r.failed_step);
+  bindReal(st.s, 7, r.peak_fingertip_force_n);
+  bindReal(st.s, 8, r.peak_wrist_force_n);
+  bindReal(st.s, 9, r.object_rise_m);
+  bindReal(st.s, 10, r.transport_error_m);
+  bindReal(st.s, 11, r.placement_error_m);
+  bindReal(st.s, 12, r.placement_tilt_rad);
+  bindText(st.s, 13, r.touch_order);
+  bindText(st.s, 14, pairsToJson(r.durations_s).dump());
+  bindText(st.s, 15, pairsToJson(r.metrics).dump());
+  bindText(st.s, 16, pairsToJson(r.samples).dump());
+  json hashes = json::array();
+  for (const auto& [t, h] : r.state_hashes) hashes.push_back({t, hex64(h)});
+  bindText(st.s, 17, hashes.dump());
+  bindReal(st.s, 18, r.sim_time_s);
+  bindReal(st.s, 19, r.wall_time_s);
+  bindText(st.s, 20, hex64(r.final_state_hash));
+  // One statement in autocommit mode: the row is durable when sqlite3_step returns.
+  if (sqlite3_step(st.s) != SQLITE_DONE) throw std::runtime_error(std::string("results database: ") + sqlite3_errmsg(db.handle()));
+}
+
+std::vector<TrialRecord> readRows(Database& db) {
+  Database::Statement st;
+  db.prepare(st, "SELECT * FROM trials ORDER BY condition_id, trial_index");
+  std::vector<TrialRecord> out;
+  while (sqlite3_step(st.s) == SQLITE_ROW) {
+    TrialRecord r;
+    r.condition_id = columnText(st.s, 0);
+    r.trial_index = sqlite3_column_int(st.s, 1);
+    r.seed = std::stoull(columnText(st.s, 2));
+    r.outcome = columnText(st.s, 3);
+    r.reason = columnText(st.s, 4);
+    r.failed_step = columnText(st.s, 5);
+    r.peak_fingertip_force_n = columnReal(st.s, 6);
+    r.peak_wrist_force_n = columnReal(st.s, 7);
+    r.object_rise_m = columnReal(st.s, 8);
+    r.transport_error_m = columnReal(st.s, 9);
+    r.placement_error_m = columnReal(st.s, 10);
+    r.placement_tilt_rad = columnReal(st.s, 11);
+    r.touch_order = columnText(st.s, 12);
+    r.durations_s = pairsFromJson(columnText(st.s, 13));
+    r.metrics = pairsFromJson(columnText(st.s, 14));
+    r.samples = pairsFromJson(columnText(st.s, 15));
+    for (const json& e : json::parse(columnText(st.s, 16)))
+      r.state_hashes.emplace_back(e.at(0).get<double>(), std::stoull(e.at(1).get<std::string>(), nullptr, 16));
+    r.sim_time_s = columnReal(st.s, 17);
+    r.wall_time_s = columnReal(st.s, 18);
+    r.final_state_hash = std::stoull(columnText(st.s, 19), nullptr, 16);
+    out.push_back(std::move(r));
+  }
+  return out;
+}
+
+std::map<std::string, std::string> readStudyTable(Database& db) {
+  Database::Statement st;
+  db.prepare(st, "SELECT key, value FROM study");
+  std::map<std::string, std::string> out;
+  while (sqlite3_step(st.s) == SQLITE_ROW) out[columnText(st.s, 0)] = columnText(st.s, 1);
+  return out;
+}
+
+void writeStudyTable(Database& db, const std::map<std::string, std::string>& entries) {
+  db.exec("BEGIN IMMEDIATE");
+  for (const auto& [k, v] : entries) {
+    Database::Statement st;
+    db.prepare(st, "INSERT OR REPLACE INTO study VALUES (?1, ?2)");
+    bindText(st.s, 1, k);
+    bindText(st.s, 2, v);
+    sqlite3_step(st.s);
+  }
+  db.exec("COMMIT");
+}
+
+// The descriptor identity: its text, plus what the command line changed.
+std::string configurationText(const CompiledStudy& study, const std::vector<Condition>& conditions) {
+  std::ostringstream s;
+  s << study.spec.descriptor_text << "\n# effective: seed=" << study.spec.seed;
+  for (const Condition& c : conditions) s << "\n# " << c.id << " trials=" << c.trials;
+  return s.str();
+}
+
+// ---------------------------------------------------------------------------------------------
+// The output folder's lock.
+
+class FolderLock {
+ public:
+  explicit FolderLock(const std::string& dir) {
+    const std::string path = dir + "/.lock";
+    fd_ = ::open(path.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw InputError(SourceLocation{path, 0, 0, ""}, "cannot create the output folder's lock file");
+    if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+      ::close(fd_);
+      fd_ = -1;
+      throw StudyBusyError("another grasplab run is writing " + dir + " (its lock " + path +
+                           " is held); wait for it to finish or choose another --out");
+    }
+  }
+  ~FolderLock() {
+    if (fd_ >= 0) ::close(fd_);  // closing releases the flock
+  }
+  FolderLock(const FolderLock&) = delete;
+  FolderLock& operator=(const FolderLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+// ---------------------------------------------------------------------------------------------
+// Traces.
+
+std::string traceFileName(const Condition& c, int trial) {
+  std::string name;
+  for (const auto& [factor, level] : c.factors) name += (name.empty() ? "" : "_") + level;
+  for (char& ch : name)
+    if (!std::isalnum(static_cast<unsigned char>(ch)) && ch != '-' && ch != '_' && ch != '.') ch = '-';
+  return name + "_trial" + std::to_string(trial) + ".csv";
+}
+
+class TraceBuffer {
+ public:
+  TraceBuffer() {
+    out_ << "t,primitive,wrist_fx,wrist_fy,wrist_fz,strain_1,strain_2,strain_3,contact_1,contact_2,contact_3,"
+            "hand_vx,hand_vy,hand_vz,hand_wx,hand_wy,hand_wz,finger_q_1,finger_q_2,finger_q_3,"
+            "finger_target_1,finger_target_2,finger_target_3,reached_1,reached_2,reached_3,stuck_1,stuck_2,stuck_3,"
+            "palm_height,object_z\n";
+    out_ << std::setprecision(6);
+  }
+  void add(const TraceRow& r) {
+    out_ << r.t << ',' << r.primitive;
+    for (double v : r.wrist_force) out_ << ',' << v;
+    for (int v : r.strain) out_ << ',' << v;
+    for (int v : r.contact) out_ << ',' << v;
+    for (double v : r.hand_v) out_ << ',' << v;
+    for (double v : r.hand_w) out_ << ',' << v;
+    for (double v : r.finger_q) out_ << ',' << v;
+    for (double v : r.finger_target) out_ << ',' << v;
+    for (int v : r.finger_reached) out_ << ',' << v;
+    for (int v : r.finger_stuck) out_ << ',' << v;
+    out_ << ',' << r.palm_height << ',' << r.object_z << '\n';
+  }
+  void write(const std::string& path) const {
+    const std::string tmp = path + ".tmp";
+    {
+      std::ofstream f(tmp);
+      f << out_.str();
+    }
+    fs::rename(tmp, path);
+  }
+
+ private:
+  std::ostringstream out_;
+};
+
+double median(std::vector<double> v) {
+  if (v.empty()) return NAN;
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+std::string pluginVersions(const CompiledStudy& study) {
+  json j = json::object();
+  for (const auto& method : study.methods)
+    for (const auto& step : method) j[step.plugin->description().name] = step.plugin->description().version;
+  return j.dump();
+}
+
+void writeFileAtomically(const std::string& path, const std::string& text) {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp);
+    if (!f) throw std::runtime_error("cannot write " + tmp);
+    f << text;
+  }
+  fs::rename(tmp, path);
+}
+
+}  // namespace
+
+std::array<double, 2> wilsonInterval(int k, int n, double z) {
+  if (n <= 0) return {0.0, 1.0};
+  const double p = static_cast<double>(k) / n, z2 = z * z;
+  const double centre = (p + z2 / (2.0 * n)) / (1.0 + z2 / n);
+  const double half = z / (1.0 + z2 / n) * std::sqrt(p * (1.0 - p) / n + z2 / (4.0 * n * n));
+  return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
+}
+
+StudySummary summarize(const CompiledStudy& study, const std::vector<TrialRecord>& records) {
+  StudySummary s;
+  s.study = study.spec.name;
+  s.seed = study.spec.seed;
+  s.descriptor_sha256 = sha256Hex(study.spec.descriptor_text);
+  s.complete = true;
+  for (const Condition& c : expandConditions(study)) {
+    ConditionSummary cs;
+    cs.condition = c;
+    std::vector<double> forces;
+    for (const TrialRecord& r : records) {
+      if (r.condition_id != c.id || r.trial_index >= c.trials) continue;
+      ++cs.trials;
+      if (r.outcome == "success") ++cs.successes;
+      else ++cs.failures[r.outcome];
+      forces.push_back(r.peak_fingertip_force_n);
+    }
+    if (cs.trials < c.trials) s.complete = false;
+    cs.success_rate = cs.trials ? static_cast<double>(cs.successes) / cs.trials : 0.0;
+    cs.ci95 = wilsonInterval(cs.successes, cs.trials);
+    cs.peak_fingertip_force_median_n = median(forces);
+    cs.peak_fingertip_force_max_n = forces.empty() ? NAN : *std::max_element(forces.begin(), forces.end());
+    s.conditions.push_back(std::move(cs));
+  }
+  return s;
+}
+
+std::string summaryJson(const StudySummary& summary) {
+  auto number = [](double v) { return std::isfinite(v) ? json(v) : json(nullptr); };
+  json j;
+  j["study"] = summary.study;
+  j["seed"] = summary.seed;
+  j["descriptor_sha256"] = summary.descriptor_sha256;
+  j["complete"] = summary.complete;
+  j["grasplab_version"] = kVersion;
+  j["conditions"] = json::array();
+  for (const ConditionSummary& c : summary.conditions) {
+    json f = json::object();
+    for (const auto& [k, v] : c.condition.factors) f[k] = v;
+    json failures = json::object();
+    for (const auto& [k, v] : c.failures) failures[k] = v;
+    j["conditions"].push_back({{"id", c.condition.id},
+                               {"factors", f},
+                               {"trials", c.trials},
+                               {"planned_trials", c.condition.trials},
+                               {"successes", c.successes},
+                               {"success_rate", c.success_rate},
+                               {"ci95", {c.ci95[0], c.ci95[1]}},
+                               {"failures", failures},
+                               {"peak_fingertip_force_n", {{"median", number(c.peak_fingertip_force_median_n)},
+                                                           {"max", number(c.peak_fingertip_force_max_n)}}}});
+  }
+  return j.dump(2) + "\n";
+}
+
+std::string summaryTable(const StudySummary& summary) {
+  // Only the factors that vary get a column.
+  std::vector<std::string> shown;
+  if (!summary.conditions.empty()) {
+    for (std::size_t f = 0; f < summary.conditions.front().condition.factors.size(); ++f) {
+      std::set<std::string> levels;
+      for (const auto& c : summary.conditions) levels.insert(c.condition.factors[f].second);
+      if (levels.size() > 1 || f == 0) shown.push_back(summary.conditions.front().condition.factors[f].first);
+    }
+  }
+  std::ostringstream s;
+  std::vector<std::vector<std::string>> rows;
+  std::vector<std::string> header = shown;
+  header.insert(header.end(), {"trials", "success", "95% CI", "peak tip force (median/max N)", "failures"});
+  rows.push_back(header);
+  for (const auto& c : summary.conditions) {
+    std::vector<std::string> row;
+    for (const auto& name : shown)
+      for (const auto& [k, v] : c.condition.factors)
+        if (k == name) row.push_back(v);
+    std::ostringstream rate, ci, force, fails;
+    rate << std::fixed << std::setprecision(1) << 100.0 * c.success_rate << "%";
+    ci << std::fixed << std::setprecision(1) << "[" << 100.0 * c.ci95[0] << ", " << 100.0 * c.ci95[1] << "]";
+    force << std::fixed << std::setprecision(1) << c.peak_fingertip_force_median_n << " / " << c.peak_fingertip_force_max_n;
+    for (const auto& [k, v] : c.failures) fails << (fails.tellp() > 0 ? ", " : "") << k << " " << v;
+    row.push_back(std::to_string(c.trials) + (c.trials < c.condition.trials ? "/" + std::to_string(c.condition.trials) : ""));
+    row.insert(row.end(), {rate.str(), ci.str(), force.str(), fails.str().empty() ? "-" : fails.str()});
+    rows.push_back(row);
+  }
+  std::vector<std::size_t> width(header.size(), 0);
+  for (const auto& r : rows)
+    for (std::size_t i = 0; i < r.size(); ++i) width[i] = std::max(width[i], r[i].size());
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    for (std::size_t i = 0; i < rows[k].size(); ++i) s << std::left << std::setw(static_cast<int>(width[i]) + 2) << rows[k][i];
+    s << "\n";
+    if (k == 0) {
+      std::size_t total = 0;
+      for (std::size_t w : width) total += w + 2;
+      s << std::string(total, '-') << "\n";
+    }
+  }
+  return s.str();
+}
+
+std::string trialsCsv(const CompiledStudy& study, const std::vector<TrialRecord>& records) {
+  std::map<std::string, Condition> by_id;
+  for (const Condition& c : expandConditions(study)) by_id[c.id] = c;
+  std::ostringstream s;
+  s << std::setprecision(9);
+  s << "condition,object,preshape,perception,method,trial,seed,outcome,failed_step,reason,peak_fingertip_force_n,"
+       "peak_wrist_force_n,object_rise_m,transport_error_m,placement_error_m,placement_tilt_deg,touch_order,"
+       "sim_time_s,wall_time_s,final_state_hash\n";
+  auto quoted = [](const std::string& t) {
+    std::string q = "\"";
+    for (char ch : t) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
+    return q + "\"";
+  };
+  auto num = [](double v) {
+    std::ostringstream o;
+    o << std::setprecision(9);
+    if (std::isfinite(v)) o << v;
+    return o.str();
+  };
+  for (const TrialRecord& r : records) {
+    s << quoted(r.condition_id);
+    auto it = by_id.find(r.condition_id);
+    for (int f = 0; f < 4; ++f) s << ',' << (it != by_id.end() ? it->second.factors[static_cast<std::size_t>(f)].second : "");
+    s << ',' << r.trial_index << ',' << r.seed << ',' << r.outcome << ',' << r.failed_step << ',' << quoted(r.reason) << ','
+      << num(r.peak_fingertip_force_n) << ',' << num(r.peak_wrist_force_n) << ',' << num(r.object_rise_m) << ','
+      << num(r.transport_error_m) << ',' << num(r.placement_error_m) << ',' << num(r.placement_tilt_rad * 180.0 / M_PI) << ','
+      << quoted(r.touch_order) << ',' << num(r.sim_time_s) << ',' << num(r.wall_time_s) << ',' << hex64(r.final_state_hash) << "\n";
+  }
+  return s.str();
+}
+
+std::vector<TrialRecord> readTrialRecords(const std::string& out_dir) {
+  const std::string path = out_dir + "/results.sqlite";
+  if (!fs::exists(path)) throw InputError(SourceLocation{path, 0, 0, ""}, "no results database here");
+  Database db(path);
+  return readRows(db);
+}
+
+StudyResult runStudy(const CompiledStudy& study, const StudyOptions& options) {
+  StudyResult result;
+  result.out_dir = options.out_dir.empty() ? "results/" + study.spec.name : options.out_dir;
+  const std::string& dir = result.out_dir;
+  std::error_code ec;
+  fs::create_directories(dir, ec);
+  if (ec || !fs::is_directory(dir)) throw InputError(SourceLocation{dir, 0, 0, ""}, "cannot create the output folder: " + ec.message());
+  FolderLock lock(dir);
+  const std::vector<Condition> conditions = expandConditions(study);
+  const std::string config = configurationText(study, conditions);
+  const std::string config_sha = sha256Hex(config);
+
+  const std::string db_path = dir + "/results.sqlite";
+  const bool existed = fs::exists(db_path);
+  Database db(db_path);
+  db.exec("PRAGMA journal_mode=WAL");
+  db.exec("PRAGMA synchronous=FULL");
+  db.exec(kSchema);
+  std::map<std::string, std::string> meta = readStudyTable(db);
+  std::vector<TrialRecord> previous = readRows(db);
+  if (existed && (!previous.empty() || !meta.empty())) {
+    if (!options.resume)
+      throw InputError(SourceLocation{dir, 0, 0, ""},
+                       "the output folder already holds results (" + std::to_string(previous.size()) +
+                           " trials); pass --resume to finish that study, or choose another --out");
+    if (meta.count("configuration_sha256") && meta["configuration_sha256"] != config_sha)
+      throw InputError(SourceLocation{dir, 0, 0, ""},
+                       "the output folder holds a different study (descriptor, seed or trial counts changed); "
+                       "--resume continues only the same study; choose another --out");
+  }
+  writeStudyTable(db, {{"study", study.spec.name},
+                       {"seed", std::to_string(study.spec.seed)},
+                       {"descriptor", study.spec.descriptor_text},
+                       {"descriptor_file", study.spec.source_file},
+                       {"descriptor_sha256", sha256Hex(study.spec.descriptor_text)},
+                       {"configuration_sha256", config_sha},
+                       {"grasplab_version", kVersion},
+                       {"plugin_versions", pluginVersions(study)}});
+
+  // The work: every (condition, trial) without a row.
+  std::set<std::pair<std::string, int>> done;
+  for (const TrialRecord& r : previous) done.insert({r.condition_id, r.trial_index});
+  struct Job {
+    const Condition* condition;
+    int trial;
+  };
+  std::vector<Job> jobs;
+  StudyProgress progress;
+  for (const Condition& c : conditions)
+    for (int t = 0; t < c.trials; ++t) {
+      ++progress.total;
+      if (done.count({c.id, t})) {
+        ++progress.done;
+        ++progress.resumed;
+      } else {
+        jobs.push_back({&c, t});
+      }
+    }
+  for (const TrialRecord& r : previous)
+    if (r.outcome == "success") ++progress.successes;
+  result.trials_resumed = progress.resumed;
+  if (options.trace_trials != 0) fs::create_directories(dir + "/traces", ec);
+
+  std::mutex mutex;
+  std::atomic<std::size_t> next{0};
+  std::exception_ptr failure;
+  const auto start = std::chrono::steady_clock::now();
+  auto worker = [&] {
+    while (true) {
+      if (options.stop && options.stop->load()) return;
+      {
+        std::lock_guard<std::mutex> guard(mutex);
+        if (failure) return;
+      }
+      const std::size_t k = next.fetch_add(1);
+      if (k >= jobs.size()) return;
+      const Job& job = jobs[k];
+      const bool traced = options.trace_trials < 0 || job.trial < options.trace_trials;
+      TraceBuffer buffer;
+      TrialRecord rec;
+      try {
+        rec = runTrial(study, *job.condition, job.trial, traced ? TraceSink([&buffer](const TraceRow& r) { buffer.add(r); }) : TraceSink{});
+      } catch (const std::exception& e) {
+        // A plugin that refuses to configure, or anything else a trial cannot survive, ends that
+        // trial only.
+        rec = TrialRecord{};
+        rec.condition_id = job.condition->id;
+        rec.trial_index = job.trial;
+        rec.seed = trialSeed(study, *job.condition, job.trial);
+        rec.outcome = "plugin_error";
+        rec.reason = e.what();
+      }
+      try {
+        if (traced) buffer.write(dir + "/traces/" + traceFileName(*job.condition, job.trial));
+        std::lock_guard<std::mutex> guard(mutex);
+        insertTrial(db, rec);
+        ++progress.done;
+        ++result.trials_run;
+        if (rec.outcome == "success") ++progress.successes;
+        progress.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+        const int run = progress.done - progress.resumed;
+        progress.eta_s = run > 0 ? progress.elapsed_s / run * (progress.total - progress.done) : -1.0;
+        if (options.progress) options.progress(progress);
+      } catch (...) {
+        std::lock_guard<std::mutex> guard(mutex);
+        if (!failure) failure = std::current_exception();
+        return;
+      }
+    }
+  };
+  const int threads = std::max(1, std::min<int>(options.jobs, static_cast<int>(std::max<std::size_t>(1, jobs.size()))));
+  std::vector<std::thread> pool;
+  for (int i = 1; i < threads; ++i) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
+  if (failure) std::rethrow_exception(failure);
+
+  const std::vector<TrialRecord> records = readRows(db);
+  result.summary = summarize(study, records);
+  result.interrupted = !result.summary.complete;
+  writeFileAtomically(dir + "/summary.json", summaryJson(result.summary));
+  writeFileAtomically(dir + "/trials.csv", trialsCsv(study, records));
+  return result;
+}
+
+}  // namespace grasplab

@@ -1,0 +1,596 @@
+#include "grasplab/trial.hpp"
+
+#include <BulletDynamics/Featherstone/btMultiBody.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <set>
+
+#include "grasplab/assets.hpp"
+#include "grasplab/ground_truth.hpp"
+#include "grasplab/hand_kinematics.hpp"
+#include "grasplab/random.hpp"
+#include "grasplab/rig.hpp"
+#include "grasplab/robot_session.hpp"
+#include "grasplab/scene.hpp"
+#include "grasplab/urdf_loader.hpp"
+#include "grasplab/world.hpp"
+
+namespace grasplab {
+
+const std::vector<double>& wamPalmDownJoints() {
+  static const std::vector<double> q{0, 0.85, 0, 2.05, 0, 0.241593, 0};
+  return q;
+}
+
+const std::vector<std::string>& trialOutcomes() {
+  static const std::vector<std::string> outcomes{"success",        "plan_failed",     "landing_timeout", "missed",
+                                                 "dropped",        "release_failed",  "finger_overload", "timeout",
+                                                 "sim_error",      "plugin_error"};
+  return outcomes;
+}
+
+namespace {
+
+namespace fs = std::filesystem;
+
+SourceLocation specLocation(const ExperimentSpec& spec, const SourceLocation& where, const std::string& element) {
+  SourceLocation w = where;
+  if (w.file.empty()) w.file = spec.source_file.empty() ? "<experiment>" : spec.source_file;
+  if (!element.empty()) w.element = element;
+  return w;
+}
+
+// An asset path from a descriptor, resolved inside `root`; paths that leave it are refused.
+std::string resolveAsset(const std::string& root, const std::string& relative, std::string& problem) {
+  if (relative.empty()) {
+    problem = "empty asset path";
+    return {};
+  }
+  const fs::path rel(relative);
+  if (rel.is_absolute()) {
+    problem = "asset paths are relative to the asset directory (" + root + "); '" + relative + "' is absolute";
+    return {};
+  }
+  std::error_code ec;
+  const fs::path base = fs::weakly_canonical(fs::path(root), ec);
+  const fs::path full = fs::weakly_canonical(base / rel, ec);
+  const std::string b = base.string(), f = full.string();
+  if (ec || f.compare(0, b.size(), b) != 0 || (f.size() > b.size() && f[b.size()] != '/')) {
+    problem = "'" + relative + "' leaves the asset directory " + b;
+    return {};
+  }
+  if (!fs::is_regular_file(full, ec)) {
+    problem = "asset '" + relative + "' not found in " + b;
+    return {};
+  }
+  return f;
+}
+
+void addAll(DiagnosticList& problems, const InputError& e) {
+  for (const Diagnostic& d : e.diagnostics()) problems.add(d.where, d.message);
+}
+
+template <class T>
+int indexOf(const std::vector<T>& entries, const std::string& name) {
+  for (std::size_t i = 0; i < entries.size(); ++i)
+    if (entries[i].name == name) return static_cast<int>(i);
+  return -1;
+}
+
+template <class T>
+std::vector<std::string> namesOf(const std::vector<T>& entries) {
+  std::vector<std::string> n;
+  for (const T& e : entries) n.push_back(e.name);
+  return n;
+}
+
+template <class T>
+void checkLevels(const ExperimentSpec& spec, const std::vector<std::string>& levels, const std::vector<T>& entries,
+                 const std::string& factor, DiagnosticList& problems) {
+  std::set<std::string> seen;
+  for (const std::string& level : levels) {
+    const SourceLocation where = specLocation(spec, spec.factors.where, "factors." + factor);
+    if (!seen.insert(level).second) problems.add(where, "level '" + level + "' is listed twice");
+    if (indexOf(entries, level) < 0) {
+      const std::string near = closestMatch(level, namesOf(entries));
+      problems.add(where, "no " + factor + " named '" + level + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)"));
+    }
+  }
+}
+
+double sample1D(RandomStream& rng, const ErrorModel& m) {
+  switch (m.kind) {
+    case ErrorModel::Kind::none: return 0.0;
+    case ErrorModel::Kind::gaussian: return rng.normal(0.0, m.sigma);
+    case ErrorModel::Kind::uniform: return rng.uniform(-m.max, m.max);
+    case ErrorModel::Kind::ring: {
+      const double mag = rng.uniform(m.min, m.max);
+      return rng.uniform() < 0.5 ? -mag : mag;
+    }
+  }
+  return 0.0;
+}
+
+std::array<double, 2> sample2D(RandomStream& rng, const ErrorModel& m) {
+  switch (m.kind) {
+    case ErrorModel::Kind::none: return {0.0, 0.0};
+    case ErrorModel::Kind::gaussian: return {rng.normal(0.0, m.sigma), rng.normal(0.0, m.sigma)};
+    case ErrorModel::Kind::uniform: {
+      const double r = m.max * std::sqrt(rng.uniform()), a = rng.uniform(0.0, 2.0 * M_PI);
+      return {r * std::cos(a), r * std::sin(a)};
+    }
+    case ErrorModel::Kind::ring: {
+      // Uniform over the annulus' area.
+      const double r = std::sqrt(rng.uniform(m.min * m.min, m.max * m.max)), a = rng.uniform(0.0, 2.0 * M_PI);
+      return {r * std::cos(a), r * std::sin(a)};
+    }
+  }
+  return {0.0, 0.0};
+}
+
+// The object's long axis in its root link frame: the principal axis of least inertia.
+btVector3 longAxisInLink(const RobotModel& m) {
+  const Inertial& in = m.links.front().inertial;
+  int k = 0;
+  for (int i = 1; i < 3; ++i)
+    if (in.principal_moments[i] < in.principal_moments[k]) k = i;
+  return in.principal_frame.getBasis().getColumn(k);
+}
+
+double elevation(const btVector3& axis, const btVector3& normal) {
+  return std::asin(std::clamp(std::fabs(axis.normalized().dot(normal)), 0.0, 1.0));
+}
+
+// The failure class of a primitive's outcome: the reason's first word when it is a known class.
+std::string failureClass(const PrimitiveOutcome& o, std::string& reason) {
+  if (o.outcome == "timeout" || o.outcome == "sim_error" || o.outcome == "plugin_error") {
+    reason = o.reason;
+    return o.outcome;
+  }
+  std::string word = o.outcome.substr(0, o.outcome.find_first_of(": "));
+  const auto& known = trialOutcomes();
+  if (word != "success" && std::find(known.begin(), known.end(), word) != known.end()) {
+    reason = o.reason;
+    return word;
+  }
+  reason = "the plugin failed with '" + o.outcome + "', which is not a GraspLab failure class";
+  return "plugin_error";
+}
+
+}  // namespace
+
+CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plugins) {
+  DiagnosticList problems;
+  CompiledStudy out;
+  out.spec = spec;
+  const SourceLocation nowhere = specLocation(spec, SourceLocation{}, "");
+  auto at = [&](const std::string& element) { return specLocation(spec, SourceLocation{}, element); };
+
+  // Names and counts.
+  if (spec.name.empty() || spec.name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-.") !=
+                               std::string::npos || spec.name[0] == '.')
+    problems.add(at("study.name"), "the study name must be letters, digits, '_', '-' or '.' (it names the output folder)");
+  if (spec.trials_per_condition < 1 || spec.trials_per_condition > 1000000)
+    problems.add(at("study.trials_per_condition"), "must be in [1, 1000000]");
+  if (spec.objects.empty()) problems.add(at("objects"), "the study has no objects ([objects.NAME] with asset = ...)");
+  if (spec.preshapes.empty()) problems.add(at("preshapes"), "the study has no pre-shapes ([preshapes.NAME])");
+  if (spec.methods.empty()) problems.add(at("methods"), "the study has no methods ([methods.NAME] with steps = [...])");
+  checkLevels(spec, spec.factors.object, spec.objects, "object", problems);
+  checkLevels(spec, spec.factors.preshape, spec.preshapes, "preshape", problems);
+  checkLevels(spec, spec.factors.method, spec.methods, "method", problems);
+  out.perception = spec.perception;
+  if (out.perception.empty()) {
+    PerceptionErrorSpec exact;
+    exact.name = "exact";
+    out.perception.push_back(exact);
+  }
+  checkLevels(spec, spec.factors.perception, out.perception, "perception", problems);
+
+  // Assets.
+  std::string assets = spec.asset_directory;
+  if (assets.empty()) {
+    assets = defaultAssetDirectory();
+  } else if (fs::path(assets).is_relative() && !spec.source_file.empty()) {
+    assets = (fs::path(spec.source_file).parent_path() / assets).lexically_normal().string();
+  }
+  if (assets.empty() || !fs::is_directory(assets)) {
+    problems.add(at("study.assets"), "asset directory '" + assets + "' does not exist");
+    problems.throwIfAny();
+  }
+  out.asset_directory = assets;
+  UrdfLoadOptions options;
+  try {
+    options = defaultLoadOptions(assets);
+    if (!spec.scene.materials.empty()) {
+      std::string why;
+      const std::string path = resolveAsset(assets, spec.scene.materials, why);
+      if (path.empty()) problems.add(at("scene.materials"), why);
+      else options.materials = MaterialTable::load(path);
+    }
+  } catch (const InputError& e) {
+    addAll(problems, e);
+  }
+  options.collision_margin_m = spec.physics.collision_margin_m;
+  out.materials = options.materials;
+  auto loadAsset = [&](const std::string& relative, const SourceLocation& where) -> std::shared_ptr<const RobotModel> {
+    std::string why;
+    const std::string path = resolveAsset(assets, relative, why);
+    if (path.empty()) {
+      problems.add(where, why);
+      return nullptr;
+    }
+    try {
+      return loadUrdfFile(path, options);
+    } catch (const InputError& e) {
+      addAll(problems, e);
+      problems.add(where, "asset '" + relative + "' could not be loaded (see above)");
+    }
+    return nullptr;
+  };
+  out.robot = loadAsset(spec.scene.robot, at("scene.robot"));
+  out.table = loadAsset(spec.scene.table, at("scene.table"));
+  if (out.table && (spec.scene.support_surface < 0 || spec.scene.support_surface >= static_cast<int>(out.table->support_surfaces.size())))
+    problems.add(at("scene.support_surface"), "the table '" + spec.scene.table + "' declares " +
+                                                  std::to_string(out.table->support_surfaces.size()) + " support surface(s); index " +
+                                                  std::to_string(spec.scene.support_surface) + " does not exist");
+  std::set<std::string> object_names;
+  for (const ObjectSpec& o : spec.objects) {
+    const SourceLocation where = specLocation(spec, o.where, "objects." + o.name);
+    if (!object_names.insert(o.name).second) problems.add(where, "object '" + o.name + "' is defined twice");
+    auto model = loadAsset(o.asset, where);
+    out.objects.push_back(model);
+    if (!model) continue;
+    if (o.natural_poses.empty()) problems.add(where, "natural_poses must list at least one pose");
+    for (int p : o.natural_poses)
+      if (p < 0 || p >= static_cast<int>(model->natural_poses.size()))
+        problems.add(where, "natural pose " + std::to_string(p) + " does not exist: '" + o.asset + "' declares " +
+                                std::to_string(model->natural_poses.size()) + " (<grasplab><natural_pose>)");
+    if (o.trials < 0 || o.trials > 1000000) problems.add(where, "trials must be in [1, 1000000]");
+  }
+  if (!spec.launch.arm_start_rad.empty() && out.robot) {
+    // Checked against the rig when the first trial builds it; here only a plausibility bound.
+    if (spec.launch.arm_start_rad.size() > 64) problems.add(at("launch.arm_start_rad"), "too many joints");
+  }
+
+  // Plugins and their parameters.
+  std::vector<std::string> plugin_names;
+  for (const auto& lib : plugins.plugins()) plugin_names.push_back(lib->description().name);
+  for (const MethodSpec& m : spec.methods) {
+    std::vector<CompiledStudy::Step> steps;
+    if (m.steps.empty()) problems.add(specLocation(spec, m.where, "methods." + m.name), "a method needs at least one step");
+    for (std::size_t k = 0; k < m.steps.size(); ++k) {
+      const StepSpec& s = m.steps[k];
+      const SourceLocation where = specLocation(spec, s.where, "methods." + m.name + ".steps[" + std::to_string(k + 1) + "]");
+      CompiledStudy::Step step;
+      step.spec = s;
+      step.plugin = plugins.find(s.plugin);
+      if (!step.plugin) {
+        const std::string near = closestMatch(s.plugin, plugin_names);
+        problems.add(where, "no plugin named '" + s.plugin + "'" + (near.empty() ? "" : " (did you mean '" + near + "'?)") +
+                                "; `grasplab plugins` lists them");
+        continue;
+      }
+      std::vector<std::string> param_problems;
+      step.parameter_values = resolveParameters(step.plugin->description(), s.parameters, param_problems);
+      for (const std::string& p : param_problems) problems.add(where, p);
+      if (s.time_budget_s <= 0.0 || !std::isfinite(s.time_budget_s)) problems.add(where, "time_budget_s must be > 0");
+      steps.push_back(std::move(step));
+    }
+    out.methods.push_back(std::move(steps));
+  }
+  (void)nowhere;
+  problems.throwIfAny();
+  return out;
+}
+
+void validateExperiment(const ExperimentSpec& spec, const PluginRegistry& plugins, DiagnosticList& problems) {
+  try {
+    (void)compileStudy(spec, plugins);
+  } catch (const InputError& e) {
+    addAll(problems, e);
+  }
+}
+
+std::vector<Condition> expandConditions(const CompiledStudy& study) {
+  const ExperimentSpec& spec = study.spec;
+  auto levels = [](const std::vector<std::string>& given, const std::vector<std::string>& all) { return given.empty() ? all : given; };
+  const auto objects = levels(spec.factors.object, namesOf(spec.objects));
+  const auto preshapes = levels(spec.factors.preshape, namesOf(spec.preshapes));
+  const auto perceptions = levels(spec.factors.perception, namesOf(study.perception));
+  const auto methods = levels(spec.factors.method, namesOf(spec.methods));
+  std::vector<Condition> out;
+  for (const auto& o : objects)
+    for (const auto& p : preshapes)
+      for (const auto& e : perceptions)
+        for (const auto& m : methods) {
+          Condition c;
+          c.index = static_cast<int>(out.size());
+          c.object = indexOf(spec.objects, o);
+          c.preshape = indexOf(spec.preshapes, p);
+          c.perception = indexOf(study.perception, e);
+          c.method = indexOf(spec.methods, m);
+          c.factors = {{"object", o}, {"preshape", p}, {"perception", e}, {"method", m}};
+          c.id = "object=" + o + ",preshape=" + p + ",perception=" + e + ",method=" + m;
+          const int object_trials = spec.objects[static_cast<std::size_t>(c.object)].trials;
+          c.trials = object_trials > 0 ? object_trials : spec.trials_per_condition;
+          out.push_back(std::move(c));
+        }
+  return out;
+}
+
+std::uint64_t trialSeed(const CompiledStudy& study, const Condition& condition, int trial_index) {
+  std::uint64_t s = study.spec.seed;
+  for (const auto& [factor, level] : condition.factors)
+    if (factor != "method") s = deriveSeed(s, factor + "=" + level);
+  return deriveSeed(s, static_cast<std::uint64_t>(trial_index));
+}
+
+TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int trial_index, const TraceSink& trace) {
+  const auto wall_start = std::chrono::steady_clock::now();
+  const ExperimentSpec& spec = study.spec;
+  const ObjectSpec& object_spec = spec.objects[static_cast<std::size_t>(condition.object)];
+  const RobotModel& object_model = *study.objects[static_cast<std::size_t>(condition.object)];
+  const PreshapeSpec& preshape = spec.preshapes[static_cast<std::size_t>(condition.preshape)];
+  const PerceptionErrorSpec& error = study.perception[static_cast<std::size_t>(condition.perception)];
+  const auto& steps = study.methods[static_cast<std::size_t>(condition.method)];
+
+  TrialRecord rec;
+  rec.condition_id = condition.id;
+  rec.trial_index = trial_index;
+  rec.seed = trialSeed(study, condition, trial_index);
+  RandomStream placement_rng(deriveSeed(rec.seed, "placement"));
+  RandomStream perception_rng(deriveSeed(rec.seed, "perception"));
+  RandomStream launch_rng(deriveSeed(rec.seed, "launch"));
+  const World* world_for_record = nullptr;  // set once the world exists
+  double sim_start = 0.0;
+  auto finish = [&](const std::string& outcome, const std::string& reason) {
+    if (world_for_record) {
+      rec.sim_time_s = world_for_record->time() - sim_start;
+      rec.final_state_hash = world_for_record->stateHash();
+    }
+    rec.outcome = outcome;
+    rec.reason = reason;
+    rec.wall_time_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  };
+
+  // --- The world.
+  World world(spec.physics, study.materials);
+  world_for_record = &world;
+  const btTransform table_pose(btQuaternion(btVector3(0, 0, 1), spec.scene.table_yaw_rad),
+                               btVector3(spec.scene.table_position_m[0], spec.scene.table_position_m[1], spec.scene.table_position_m[2]));
+  Body& table = world.addBody(study.table, table_pose, BodyOptions{"table", true, false});
+  const btTransform surface = supportSurfaceFrame(table, spec.scene.support_surface);
+  const btVector3 normal = surface.getBasis().getColumn(2);
+  Body& robot = world.addBody(study.robot, btTransform::getIdentity(), BodyOptions{"robot", true, true});
+  const std::vector<double>& start = spec.launch.arm_start_rad.empty() ? wamPalmDownJoints() : spec.launch.arm_start_rad;
+
+  // --- The object, placed from the trial's placement stream.
+  const PlacementSpec& region = object_spec.placement;
+  const double px = region.center_m[0] + placement_rng.uniform(-region.half_size_m[0], region.half_size_m[0]);
+  const double py = region.center_m[1] + placement_rng.uniform(-region.half_size_m[1], region.half_size_m[1]);
+  const double pyaw = placement_rng.uniform(region.yaw_rad[0], region.yaw_rad[1]);
+  const int pose_index = object_spec.natural_poses[static_cast<std::size_t>(
+      std::min<double>(object_spec.natural_poses.size() - 1, std::floor(placement_rng.uniform() * object_spec.natural_poses.size())))];
+  btTransform on_table = surface * btTransform(btQuaternion(btVector3(0, 0, 1), pyaw), btVector3(px, py, 0.0));
+  Body& object = world.addBody(study.objects[static_cast<std::size_t>(condition.object)], restingPose(object_model, pose_index, on_table),
+                               BodyOptions{object_spec.name, false, true});
+  rec.samples = {{"place_x_m", px}, {"place_y_m", py}, {"place_yaw_rad", pyaw}, {"natural_pose", pose_index}};
+
+  // --- Perception and calibration errors.
+  const std::array<double, 2> dp = sample2D(perception_rng, error.object_position);
+  const double dyaw = sample1D(perception_rng, error.object_yaw);
+  const double dtilt = sample1D(perception_rng, error.object_tilt);
+  const double tilt_axis_angle = perception_rng.uniform(0.0, 2.0 * M_PI);
+  const double dheight = sample1D(perception_rng, error.table_height);
+  SessionParams params;
+  params.seed = deriveSeed(rec.seed, "sensors");
+  params.grant_ground_truth = spec.grant_ground_truth;
+  // The arm starts in its launch-search configuration before any controller or sensor exists.
+  const std::vector<int> arm_links = makeRig(world, robot).arm_links;
+  if (start.size() != arm_links.size()) {
+    finish("plan_failed", "launch.arm_start_rad has " + std::to_string(start.size()) + " values; the arm has " +
+                              std::to_string(arm_links.size()) + " joints");
+    rec.failed_step = "launch";
+    return rec;
+  }
+  for (std::size_t k = 0; k < start.size(); ++k)
+    robot.resetJointPosition(robot.model().links[static_cast<std::size_t>(arm_links[k] + 1)].parent_joint, start[k]);
+  const std::size_t arm_joints = arm_links.size();
+  std::vector<double> bias;
+  for (std::size_t j = 0; j < arm_joints; ++j) bias.push_back(sample1D(perception_rng, error.encoder_bias));
+  params.arm_encoder_bias_rad = bias;
+  rec.samples.insert(rec.samples.end(), {{"error_x_m", dp[0]}, {"error_y_m", dp[1]}, {"error_yaw_rad", dyaw},
+                                         {"error_tilt_rad", dtilt}, {"error_table_height_m", dheight}});
+
+  RobotSession session(world, robot, params);
+  session.setObject(&object);
+  const btTransform true_object = object.rootPose();
+  const btVector3 sx = surface.getBasis().getColumn(0), sy = surface.getBasis().getColumn(1);
+  const btVector3 tilt_axis = sx * std::cos(tilt_axis_angle) + sy * std::sin(tilt_axis_angle);
+  const btQuaternion error_rotation = btQuaternion(normal, dyaw) * btQuaternion(tilt_axis, dtilt);
+  btTransform perceived_object(error_rotation * true_object.getRotation(),
+                               true_object.getOrigin() + sx * dp[0] + sy * dp[1]);
+  Perception perception;
+  perception.object_pose = perceived_object;
+  perception.surface_point = surface.getOrigin() + normal * dheight;
+  perception.surface_normal = normal;
+  session.setPerception(perception);
+  session.setPreshape(HandPreshape{preshape.spread_rad, preshape.inner_rad});
+
+  // --- Launch: above the perceived grasp frame, fingertip plane parallel to the perceived table.
+  const btTransform site_local = object_model.grasp_sites.empty()
+                                     ? btTransform(btQuaternion::getIdentity(), object_model.links.front().inertial.principal_frame.getOrigin())
+                                     : object_model.grasp_sites.front().in_link;
+  const btTransform perceived_site = perceived_object * site_local;
+  const btVector3 n = perception.surface_normal.normalized();
+  btVector3 x = perceived_site.getBasis().getColumn(0);
+  x -= n * x.dot(n);
+  if (x.length2() < 1e-9) x = perceived_site.getBasis().getColumn(1) - n * perceived_site.getBasis().getColumn(1).dot(n);
+  x.normalize();
+  const btVector3 z = -n, y = z.cross(x);
+  const btMatrix3x3 palm_basis(x.x(), y.x(), z.x(), x.y(), y.y(), z.y(), x.z(), y.z(), z.z());
+  const auto tips = fingertipsInPalm(session.rig());
+  const btVector3 centroid = (tips[0] + tips[1] + tips[2]) / 3.0;
+  const btVector3 site_on_plane = perceived_site.getOrigin() - n * (perceived_site.getOrigin() - perception.surface_point).dot(n);
+  const btVector3 target_centroid = site_on_plane + n * spec.launch.hover_m;
+  btTransform palm(palm_basis, target_centroid - palm_basis * centroid);
+  const double launch_tilt = launch_rng.uniform(spec.launch.tilt_rad[0], spec.launch.tilt_rad[1]);
+  const double launch_axis_angle = launch_rng.uniform(0.0, 2.0 * M_PI);
+  if (launch_tilt > 0.0) {
+    const btVector3 axis = sx * std::cos(launch_axis_angle) + sy * std::sin(launch_axis_angle);
+    const btTransform about(btQuaternion::getIdentity(), target_centroid);
+    palm = about * btTransform(btQuaternion(axis, launch_tilt)) * about.inverse() * palm;
+  }
+  rec.samples.insert(rec.samples.end(), {{"launch_tilt_rad", launch_tilt}, {"launch_tilt_axis_rad", launch_axis_angle}});
+  std::string why;
+  if (!session.placePalm(palm, &why)) {
+    finish("plan_failed", "launch pose: " + why);
+    rec.failed_step = "launch";
+    return rec;
+  }
+
+  // --- Settle at the launch pose, then run the steps.
+  grasplab_command hold{};
+  hold.struct_size = sizeof hold;
+  hold.flags = GRASPLAB_COMMAND_HAND_TWIST;
+  hold.twist_frame = 1;
+  auto holdStill = [&](double seconds) {
+    const int cycles = static_cast<int>(std::lround(seconds / params.control_period_s));
+    for (int i = 0; i < cycles; ++i) {
+      session.actuate(hold);
+      session.advance();
+      if (session.simulationFailed()) return false;
+    }
+    return true;
+  };
+  if (!holdStill(spec.launch.settle_s)) {
+    finish("sim_error", "the simulation blew up while settling at the launch pose");
+    return rec;
+  }
+  (void)session.sense(0.0);
+  const btVector3 wrist_at_launch = session.lastWrench().force;
+  const btVector3 object_start = object.rootPose().getOrigin();
+  const btVector3 long_axis = longAxisInLink(object_model);
+  const double elevation_start = elevation(object.rootPose().getBasis() * long_axis, normal);
+  sim_start = world.time();
+  double trace_t0 = sim_start;
+
+  auto overloads = [&] {
+    int total = 0;
+    for (int e : session.strainGauges().overloadEvents()) total += e;
+    return total;
+  };
+  auto riseOf = [&] { return (object.rootPose().getOrigin() - object_start).dot(normal); };
+
+  for (const CompiledStudy::Step& step : steps) {
+    PrimitiveInstance instance(step.plugin, step.parameter_values);
+    const std::string& name = step.plugin->description().name;
+    const btVector3 palm_before = session.truePalmPose().getOrigin();
+    const btVector3 object_before = object.rootPose().getOrigin();
+    double max_rise = riseOf();
+    const PrimitiveOutcome o = runPrimitive(session, instance, step.spec.time_budget_s, [&](const grasplab_sensor_frame& f, const PrimitiveStep& s) {
+      const GroundTruthContacts c = measureContactForces(world.bullet(), session.rig());
+      rec.peak_fingertip_force_n = std::max(rec.peak_fingertip_force_n, c.peak_finger_force_n);
+      rec.peak_wrist_force_n = std::max(rec.peak_wrist_force_n, (session.lastWrench().force - wrist_at_launch).length());
+      max_rise = std::max(max_rise, riseOf());
+      if (!trace) return;
+      TraceRow row;
+      row.t = world.time() - trace_t0;
+      row.primitive = name.c_str();
+      for (int i = 0; i < 3; ++i) {
+        row.wrist_force[i] = f.wrist_force_n[i];
+        row.strain[i] = f.strain_counts[i];
+        row.contact[i] = i < static_cast<int>(c.finger_normal_force_n.size()) && c.finger_normal_force_n[static_cast<std::size_t>(i)] > 0.05;
+        if (s.command.flags & GRASPLAB_COMMAND_HAND_TWIST) {
+          row.hand_v[i] = s.command.twist_linear_mps[i];
+          row.hand_w[i] = s.command.twist_angular_radps[i];
+        }
+        row.finger_q[i] = f.finger_inner_rad[i];
+        row.finger_target[i] = session.fingers().target(i);
+        row.finger_reached[i] = f.finger_reached[i];
+        row.finger_stuck[i] = f.finger_stuck[i];
+      }
+      row.palm_height = (session.truePalmPose().getOrigin() - surface.getOrigin()).dot(normal);
+      row.object_z = object.rootPose().getOrigin().z();
+      trace(row);
+    });
+    rec.durations_s.emplace_back(name, o.duration_s);
+    for (const auto& [k, v] : o.metrics) rec.metrics.emplace_back(name + "." + k, v);
+    rec.state_hashes.emplace_back(world.time(), world.stateHash());
+    if (step.spec.role == "landing") {
+      std::string order;
+      for (const auto& [k, v] : o.metrics)
+        if (k.rfind("touch_order_", 0) == 0 && v > 0) order += (order.empty() ? "" : ",") + std::to_string(static_cast<int>(v));
+      rec.touch_order = order;
+    }
+    if (o.outcome != "succeeded") {
+      std::string reason;
+      const std::string cls = failureClass(o, reason);
+      rec.failed_step = name;
+      rec.object_rise_m = riseOf();
+      finish(cls, name + ": " + reason);
+      return rec;
+    }
+    if (spec.success.finger_overload_fails && overloads() > 0) {
+      rec.failed_step = name;
+      finish("finger_overload", name + ": a finger's strain gauge saturated (overload)");
+      return rec;
+    }
+    if (step.spec.role == "lift") {
+      if (!holdStill(spec.success.hold_s)) {
+        finish("sim_error", "the simulation blew up while holding after the lift");
+        return rec;
+      }
+      rec.object_rise_m = riseOf();
+      const btVector3 palm_moved = session.truePalmPose().getOrigin() - palm_before;
+      const btVector3 object_moved = object.rootPose().getOrigin() - object_before;
+      btVector3 lag = object_moved - palm_moved;
+      lag -= normal * lag.dot(normal);
+      rec.transport_error_m = lag.length();
+      if (rec.object_rise_m < spec.success.lift_height_m) {
+        rec.failed_step = name;
+        const bool never_left = max_rise < 0.02;
+        finish(never_left ? "missed" : "dropped",
+               never_left ? "the object never left the table (rose " + std::to_string(max_rise * 1e3) + " mm)"
+                          : "the object rose " + std::to_string(max_rise * 1e3) + " mm, then fell to " + std::to_string(rec.object_rise_m * 1e3) + " mm");
+        return rec;
+      }
+      if (rec.transport_error_m > spec.success.transport_tolerance_m) {
+        rec.failed_step = name;
+        finish("dropped", "the object slid " + std::to_string(rec.transport_error_m * 1e3) + " mm in the hand during the carry");
+        return rec;
+      }
+    }
+    if (step.spec.role == "release") {
+      const btVector3 carried = object_before;
+      if (!holdStill(0.5)) {
+        finish("sim_error", "the simulation blew up after the release");
+        return rec;
+      }
+      const btVector3 placed = object.rootPose().getOrigin();
+      btVector3 moved = placed - carried;
+      moved -= normal * moved.dot(normal);
+      rec.placement_error_m = moved.length();
+      rec.placement_tilt_rad = std::fabs(elevation(object.rootPose().getBasis() * long_axis, normal) - elevation_start);
+      const bool resting = std::fabs(riseOf()) < 0.01;
+      std::string problem;
+      if (!resting) problem = "the object is not resting on the table (" + std::to_string(riseOf() * 1e3) + " mm above its start)";
+      else if (rec.placement_error_m > spec.success.release_tolerance_m)
+        problem = "placed " + std::to_string(rec.placement_error_m * 1e3) + " mm from where it was carried";
+      else if (rec.placement_tilt_rad > spec.success.release_tilt_tolerance_rad)
+        problem = "its long axis turned " + std::to_string(rec.placement_tilt_rad * 180.0 / M_PI) + " deg out of the pose it was in";
+      if (!problem.empty()) {
+        rec.failed_step = name;
+        finish("release_failed", problem);
+        return rec;
+      }
+    }
+  }
+  finish("success", "");
+  return rec;
+}
+
+}  // namespace grasplab

@@ -1,0 +1,34 @@
+#!/usr/bin/env bash
+# Every descriptor in experiments/ validates and runs one trial per condition; the C++ twin of
+# quickstart.toml gives the same trials as the TOML file.
+set -u
+grasplab=$1
+experiments=$2
+cpp_twin=$3
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+fail=0
+for f in "$experiments"/*.toml; do
+  name=$(basename "$f" .toml)
+  if ! "$grasplab" validate "$f" >/dev/null; then echo "FAIL: $name does not validate"; fail=1; continue; fi
+  if "$grasplab" run "$f" --trials 1 -j 2 --out "$tmp/$name" >"$tmp/$name.out" 2>&1 && [ -s "$tmp/$name/summary.json" ] \
+     && [ -s "$tmp/$name/trials.csv" ] && [ -s "$tmp/$name/results.sqlite" ]; then
+    echo "ok: $name ($(($(wc -l <"$tmp/$name/trials.csv") - 1)) trials)"
+  else
+    echo "FAIL: $name did not run:"; cat "$tmp/$name.out"; fail=1
+  fi
+done
+# The C++ twin: the same rows as quickstart.toml, but for the wall-clock column.
+"$cpp_twin" "$tmp/cpp" 1 2 >/dev/null || { echo "FAIL: the C++ twin did not run"; fail=1; }
+strip() { /usr/bin/python3 -c "
+import csv, sys
+rows = list(csv.DictReader(open(sys.argv[1])))
+for r in rows:
+    r.pop('wall_time_s')
+    print(sorted(r.items()))" "$1"; }
+if [ -s "$tmp/cpp/trials.csv" ] && [ "$(strip "$tmp/quickstart/trials.csv")" == "$(strip "$tmp/cpp/trials.csv")" ]; then
+  echo "ok: the C++ twin's trials equal quickstart.toml's"
+else
+  echo "FAIL: the C++ twin's trials differ from quickstart.toml's"; diff <(strip "$tmp/quickstart/trials.csv") <(strip "$tmp/cpp/trials.csv") | head; fail=1
+fi
+exit $fail

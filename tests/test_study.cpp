@@ -1,0 +1,388 @@
+// Experiment descriptors and the study runner: every field parsed, errors located by line and
+// column, conditions crossed, seeds independent of the method and of the thread count.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "grasplab/experiment_toml.hpp"
+#include "grasplab/study.hpp"
+#include "test_support.hpp"
+
+namespace grasplab {
+namespace {
+
+const char* kFull = R"toml(
+[study]
+name = "every_field"
+seed = 77
+trials_per_condition = 5
+grant_ground_truth = true
+assets = "."
+
+[physics]
+time_step_s = 0.0005
+gravity_mps2 = [0, 0, -9.8]
+solver_iterations = 80
+solver_residual_threshold = 1e-8
+joint_erp = 0.3
+contact_erp = 0.1
+friction_erp = 0.25
+linear_slop_m = 2e-5
+warmstarting_factor = 0.2
+collision_margin_m = 0.002
+convex_multipoint_iterations = 4
+convex_multipoint_min_points = 2
+linear_damping = 0.01
+angular_damping = 0.02
+max_joint_velocity_radps = 50
+allow_sleeping = true
+joint_limit_max_torque_nm = 5e4
+mimic_max_torque_nm = 50
+
+[scene]
+robot = "robots/wam7_bh280.urdf"
+table = "scenes/table.urdf"
+table_position_m = [0.7, 0.1, 0.12]
+table_yaw_deg = 90
+support_surface = 0
+materials = "materials.toml"
+
+[launch]
+hover_m = 0.05
+tilt_deg = [2, 8]
+settle_s = 0.3
+arm_start_rad = [0, 0.8, 0, 2.0, 0, 0.3, 0]
+
+[objects.pen]
+asset = "objects/pen.urdf"
+natural_poses = [0]
+center_m = [-0.2, 0.05]
+half_size_m = [0.01, 0.02]
+yaw_deg = [-30, 30]
+trials = 7
+
+[preshapes.cup]
+spread_rad = 0.1
+inner_rad = [1.0, 1.1, 1.2]
+
+[perception.band]
+object_position = { kind = "ring", min_m = 0.01, max_m = 0.02 }
+object_yaw = { kind = "ring", min_deg = 5, max_deg = 10 }
+object_tilt = { kind = "uniform", max_rad = 0.05 }
+table_height = { kind = "gaussian", sigma_m = 0.003 }
+encoder_bias = { kind = "gaussian", sigma_deg = 0.5 }
+
+[methods.compliant]
+steps = [
+  { plugin = "compliant_landing", role = "landing", time_budget_s = 12, parameters = { strain_threshold_counts = 60, latch_contacts = false } },
+  { plugin = "compliant_grasp", role = "grasp", parameters = { mode = "envelop" } },
+]
+
+[success]
+lift_height_m = 0.12
+hold_s = 1.5
+transport_tolerance_m = 0.04
+release_tolerance_m = 0.015
+release_tilt_tolerance_deg = 8
+finger_overload_fails = false
+
+[factors]
+object = ["pen"]
+preshape = ["cup"]
+perception = ["band"]
+method = ["compliant"]
+)toml";
+
+constexpr double kDeg = M_PI / 180.0;
+
+TEST(Descriptor, ParsesEveryField) {
+  const ExperimentSpec s = parseExperiment(kFull, "full.toml");
+  EXPECT_EQ(s.name, "every_field");
+  EXPECT_EQ(s.seed, 77u);
+  EXPECT_EQ(s.trials_per_condition, 5);
+  EXPECT_TRUE(s.grant_ground_truth);
+  EXPECT_EQ(s.asset_directory, ".");
+  EXPECT_DOUBLE_EQ(s.physics.time_step_s, 0.0005);
+  EXPECT_DOUBLE_EQ(s.physics.gravity_mps2[2], -9.8);
+  EXPECT_EQ(s.physics.solver_iterations, 80);
+  EXPECT_DOUBLE_EQ(s.physics.solver_residual_threshold, 1e-8);
+  EXPECT_DOUBLE_EQ(s.physics.joint_erp, 0.3);
+  EXPECT_DOUBLE_EQ(s.physics.contact_erp, 0.1);
+  EXPECT_DOUBLE_EQ(s.physics.friction_erp, 0.25);
+  EXPECT_DOUBLE_EQ(s.physics.linear_slop_m, 2e-5);
+  EXPECT_DOUBLE_EQ(s.physics.warmstarting_factor, 0.2);
+  EXPECT_DOUBLE_EQ(s.physics.collision_margin_m, 0.002);
+  EXPECT_EQ(s.physics.convex_multipoint_iterations, 4);
+  EXPECT_EQ(s.physics.convex_multipoint_min_points, 2);
+  EXPECT_DOUBLE_EQ(s.physics.linear_damping, 0.01);
+  EXPECT_DOUBLE_EQ(s.physics.angular_damping, 0.02);
+  EXPECT_DOUBLE_EQ(s.physics.max_joint_velocity_radps, 50);
+  EXPECT_TRUE(s.physics.allow_sleeping);
+  EXPECT_DOUBLE_EQ(s.physics.joint_limit_max_torque_nm, 5e4);
+  EXPECT_DOUBLE_EQ(s.physics.mimic_max_torque_nm, 50);
+  EXPECT_EQ(s.scene.robot, "robots/wam7_bh280.urdf");
+  EXPECT_EQ(s.scene.table, "scenes/table.urdf");
+  EXPECT_DOUBLE_EQ(s.scene.table_position_m[1], 0.1);
+  EXPECT_NEAR(s.scene.table_yaw_rad, M_PI / 2, 1e-12);
+  EXPECT_EQ(s.scene.materials, "materials.toml");
+  EXPECT_DOUBLE_EQ(s.launch.hover_m, 0.05);
+  EXPECT_NEAR(s.launch.tilt_rad[0], 2 * kDeg, 1e-12);
+  EXPECT_NEAR(s.launch.tilt_rad[1], 8 * kDeg, 1e-12);
+  EXPECT_DOUBLE_EQ(s.launch.settle_s, 0.3);
+  ASSERT_EQ(s.launch.arm_start_rad.size(), 7u);
+  EXPECT_DOUBLE_EQ(s.launch.arm_start_rad[3], 2.0);
+  ASSERT_EQ(s.objects.size(), 1u);
+  const ObjectSpec& pen = s.objects[0];
+  EXPECT_EQ(pen.name, "pen");
+  EXPECT_EQ(pen.asset, "objects/pen.urdf");
+  EXPECT_EQ(pen.natural_poses, std::vector<int>{0});
+  EXPECT_DOUBLE_EQ(pen.placement.center_m[1], 0.05);
+  EXPECT_DOUBLE_EQ(pen.placement.half_size_m[1], 0.02);
+  EXPECT_NEAR(pen.placement.yaw_rad[0], -30 * kDeg, 1e-12);
+  EXPECT_EQ(pen.trials, 7);
+  EXPECT_EQ(pen.where.line, 43);
+  ASSERT_EQ(s.preshapes.size(), 1u);
+  EXPECT_DOUBLE_EQ(s.preshapes[0].spread_rad, 0.1);
+  EXPECT_DOUBLE_EQ(s.preshapes[0].inner_rad[2], 1.2);
+  ASSERT_EQ(s.perception.size(), 1u);
+  const PerceptionErrorSpec& e = s.perception[0];
+  EXPECT_EQ(e.object_position.kind, ErrorModel::Kind::ring);
+  EXPECT_DOUBLE_EQ(e.object_position.min, 0.01);
+  EXPECT_DOUBLE_EQ(e.object_position.max, 0.02);
+  EXPECT_NEAR(e.object_yaw.max, 10 * kDeg, 1e-12);
+  EXPECT_EQ(e.object_tilt.kind, ErrorModel::Kind::uniform);
+  EXPECT_DOUBLE_EQ(e.object_tilt.max, 0.05);
+  EXPECT_EQ(e.table_height.kind, ErrorModel::Kind::gaussian);
+  EXPECT_DOUBLE_EQ(e.table_height.sigma, 0.003);
+  EXPECT_NEAR(e.encoder_bias.sigma, 0.5 * kDeg, 1e-12);
+  ASSERT_EQ(s.methods.size(), 1u);
+  ASSERT_EQ(s.methods[0].steps.size(), 2u);
+  const StepSpec& landing = s.methods[0].steps[0];
+  EXPECT_EQ(landing.plugin, "compliant_landing");
+  EXPECT_EQ(landing.role, "landing");
+  EXPECT_DOUBLE_EQ(landing.time_budget_s, 12);
+  EXPECT_DOUBLE_EQ(landing.parameters.at("strain_threshold_counts").number, 60);
+  EXPECT_DOUBLE_EQ(landing.parameters.at("latch_contacts").number, 0.0);
+  EXPECT_EQ(s.methods[0].steps[1].parameters.at("mode").text, "envelop");
+  EXPECT_DOUBLE_EQ(s.success.lift_height_m, 0.12);
+  EXPECT_DOUBLE_EQ(s.success.hold_s, 1.5);
+  EXPECT_DOUBLE_EQ(s.success.transport_tolerance_m, 0.04);
+  EXPECT_DOUBLE_EQ(s.success.release_tolerance_m, 0.015);
+  EXPECT_NEAR(s.success.release_tilt_tolerance_rad, 8 * kDeg, 1e-12);
+  EXPECT_FALSE(s.success.finger_overload_fails);
+  EXPECT_EQ(s.factors.method, std::vector<std::string>{"compliant"});
+  EXPECT_EQ(s.descriptor_text, kFull);
+}
+
+// The first diagnostic of parsing `text`.
+Diagnostic firstProblem(const std::string& text) {
+  try {
+    parseExperiment(text, "case.toml");
+  } catch (const InputError& e) {
+    return e.diagnostics().front();
+  }
+  ADD_FAILURE() << "no error for:\n" << text;
+  return {};
+}
+
+TEST(Descriptor, EachKindOfErrorHasItsLineAndColumn) {
+  struct Case {
+    std::string text;
+    int line, column;
+    std::string contains;
+  };
+  const std::vector<Case> cases{
+      {"[study]\nname = \"a\"\nseed = = 1\n", 3, 8, ""},                                        // syntax
+      {"[study]\nname = \"a\"\n  sede = 1\n", 3, 3, "did you mean 'seed'"},                     // unknown key
+      {"[study]\nname = \"a\"\ntrials_per_condition = 2.5\n", 3, 24, "must be an integer"},    // wrong type
+      {"[study]\nname = \"a\"\n[launch]\nhover_m = 7\n", 4, 11, "must be in [0, 0.5]"},        // out of range
+      {"[study]\nname = \"a\"\n[launch]\nhover_m = nan\n", 4, 11, "must be finite"},           // NaN
+      {"[study]\nname = \"a\"\n[physics]\ngravity_mps2 = [0, 0]\n", 4, 16, "array of 3"},      // wrong shape
+      {"[study]\nname = \"a\"\n[perception.p]\nobject_yaw = { kind = \"ring\", min_deg = 9, max_deg = 5 }\n", 4, 14, "min must not exceed max"},
+      {"[study]\nname = \"a\"\n[methods.m]\nsteps = [{ plugin = \"x\", role = \"lift\", budget = 3 }]\n", 4, 41, "steps[1].budget: unknown key"},
+  };
+  for (const Case& c : cases) {
+    const Diagnostic d = firstProblem(c.text);
+    EXPECT_EQ(d.where.file, "case.toml");
+    EXPECT_EQ(d.where.line, c.line) << c.text << "\n-> " << d.format();
+    EXPECT_EQ(d.where.column, c.column) << c.text << "\n-> " << d.format();
+    EXPECT_NE(d.format().find(c.contains), std::string::npos) << d.format();
+  }
+}
+
+TEST(Descriptor, EveryProblemIsReportedAtOnce) {
+  try {
+    parseExperiment("[study]\nnam = \"a\"\nseed = -1\n[launch]\nhover_m = \"high\"\n[sucess]\n", "many.toml");
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.diagnostics().size(), 4u) << e.what();
+  }
+}
+
+TEST(Descriptor, CompilingFindsAssetPluginAndFactorProblems) {
+  ExperimentSpec spec = parseExperiment(R"toml(
+[study]
+name = "c"
+[objects.pen]
+asset = "objects/pen.urdf"
+[objects.ghost]
+asset = "objects/ghost.urdf"
+[preshapes.cup]
+[methods.m]
+steps = [{ plugin = "compliant_landing", parameters = { strain_threshold_counts = 1e9, nonsense = 1 } }, { plugin = "no_such" }]
+[factors]
+method = ["m", "n"]
+)toml",
+                                        "compile.toml");
+  spec.asset_directory = test::assetPath("");
+  const PluginRegistry plugins({GRASPLAB_BUILT_PLUGIN_DIR});
+  DiagnosticList problems;
+  validateExperiment(spec, plugins, problems);
+  std::string all;
+  for (const Diagnostic& d : problems.items()) all += d.format() + "\n";
+  EXPECT_NE(all.find("compile.toml:6:1: objects.ghost: asset 'objects/ghost.urdf' not found"), std::string::npos) << all;
+  EXPECT_NE(all.find("strain_threshold_counts"), std::string::npos) << all;
+  EXPECT_NE(all.find("nonsense"), std::string::npos) << all;
+  EXPECT_NE(all.find("no plugin named 'no_such'"), std::string::npos) << all;
+  EXPECT_NE(all.find("no method named 'n'"), std::string::npos) << all;
+}
+
+const char* kTwoMethods = R"toml(
+[study]
+name = "crossed"
+seed = 5
+trials_per_condition = 3
+[objects.pen]
+asset = "objects/pen.urdf"
+[objects.maglite]
+asset = "objects/maglite.urdf"
+trials = 2
+[preshapes.cup]
+[perception.none]
+[perception.some]
+object_position = { kind = "gaussian", sigma_m = 0.01 }
+[methods.a]
+steps = [{ plugin = "compliant_landing" }]
+[methods.b]
+steps = [{ plugin = "compliant_landing", parameters = { angular_speed_radps = 0.5 } }]
+)toml";
+
+CompiledStudy compiled(const std::string& text) {
+  ExperimentSpec spec = parseExperiment(text, "inline.toml");
+  spec.asset_directory = test::assetPath("");
+  return compileStudy(spec, PluginRegistry({GRASPLAB_BUILT_PLUGIN_DIR}));
+}
+
+TEST(Study, FactorsAreCrossedAndSeedsIgnoreTheMethod) {
+  const CompiledStudy study = compiled(kTwoMethods);
+  const std::vector<Condition> conditions = expandConditions(study);
+  ASSERT_EQ(conditions.size(), 8u);  // 2 objects x 1 preshape x 2 perception x 2 methods
+  EXPECT_EQ(conditions[0].id, "object=pen,preshape=cup,perception=none,method=a");
+  EXPECT_EQ(conditions[1].id, "object=pen,preshape=cup,perception=none,method=b");
+  EXPECT_EQ(conditions[0].trials, 3);
+  EXPECT_EQ(conditions[4].trials, 2);  // the Maglite's own count
+  // Common random numbers: the two methods share the seed of each trial.
+  EXPECT_EQ(trialSeed(study, conditions[0], 1), trialSeed(study, conditions[1], 1));
+  EXPECT_NE(trialSeed(study, conditions[0], 1), trialSeed(study, conditions[0], 2));
+  EXPECT_NE(trialSeed(study, conditions[0], 1), trialSeed(study, conditions[2], 1));  // perception
+  EXPECT_NE(trialSeed(study, conditions[0], 1), trialSeed(study, conditions[4], 1));  // object
+}
+
+TEST(Study, WilsonIntervalMatchesHandComputedValues) {
+  // 9 of 10: centre (0.9 + 1.92/20)/(1 + 3.84/10) = 0.7196, half width 0.2323 (z = 1.96).
+  const auto ci = wilsonInterval(9, 10);
+  EXPECT_NEAR(ci[0], 0.5958, 1e-3);
+  EXPECT_NEAR(ci[1], 0.9821, 1e-3);
+  const auto none = wilsonInterval(0, 20);
+  EXPECT_DOUBLE_EQ(none[0], 0.0);
+  EXPECT_NEAR(none[1], 0.1611, 1e-3);
+  EXPECT_EQ(sha256Hex("abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
+  EXPECT_EQ(sha256Hex(""), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
+}
+
+const char* kGraspStudy = R"toml(
+[study]
+name = "threads"
+seed = 9
+trials_per_condition = 4
+[launch]
+hover_m = 0.04
+tilt_deg = [0, 6]
+[objects.maglite]
+asset = "objects/maglite.urdf"
+half_size_m = [0.02, 0.03]
+yaw_deg = [-15, 15]
+[preshapes.cup]
+[perception.small]
+object_position = { kind = "uniform", max_m = 0.01 }
+[methods.landing_and_grasp]
+steps = [{ plugin = "compliant_landing", role = "landing" }, { plugin = "compliant_grasp", role = "grasp" }]
+)toml";
+
+std::vector<TrialRecord> runInto(const CompiledStudy& study, const std::string& dir, int jobs) {
+  std::filesystem::remove_all(dir);
+  StudyOptions o;
+  o.out_dir = dir;
+  o.jobs = jobs;
+  const StudyResult r = runStudy(study, o);
+  EXPECT_TRUE(r.summary.complete);
+  return readTrialRecords(dir);
+}
+
+TEST(Study, OneAndTwoThreadsGiveIdenticalTrials) {
+  const CompiledStudy study = compiled(kGraspStudy);
+  const std::string base = ::testing::TempDir() + "grasplab_threads";
+  const auto one = runInto(study, base + "_j1", 1);
+  const auto two = runInto(study, base + "_j2", 2);
+  ASSERT_EQ(one.size(), 4u);
+  ASSERT_EQ(two.size(), 4u);
+  for (std::size_t i = 0; i < one.size(); ++i) {
+    EXPECT_EQ(one[i].condition_id, two[i].condition_id);
+    EXPECT_EQ(one[i].trial_index, two[i].trial_index);
+    EXPECT_EQ(one[i].seed, two[i].seed);
+    EXPECT_EQ(one[i].outcome, two[i].outcome);
+    EXPECT_EQ(one[i].touch_order, two[i].touch_order);
+    EXPECT_EQ(one[i].peak_fingertip_force_n, two[i].peak_fingertip_force_n);
+    EXPECT_EQ(one[i].final_state_hash, two[i].final_state_hash);
+    EXPECT_EQ(one[i].state_hashes, two[i].state_hashes);
+    EXPECT_EQ(one[i].metrics, two[i].metrics);
+    EXPECT_EQ(one[i].samples, two[i].samples);
+  }
+  // The trials differ from each other (their seeds do).
+  EXPECT_NE(one[0].final_state_hash, one[1].final_state_hash);
+  // Running a trial alone gives its row too: nothing depends on which trials ran before.
+  const auto conditions = expandConditions(study);
+  const TrialRecord alone = runTrial(study, conditions[0], 3);
+  EXPECT_EQ(alone.final_state_hash, one[3].final_state_hash);
+  EXPECT_EQ(alone.outcome, one[3].outcome);
+}
+
+TEST(Study, RefusesToMixResultsAndResumesOnlyTheSameStudy) {
+  const CompiledStudy study = compiled(R"toml(
+[study]
+name = "mix"
+trials_per_condition = 1
+[objects.pen]
+asset = "objects/pen.urdf"
+[preshapes.cup]
+[methods.m]
+steps = [{ plugin = "compliant_landing", role = "landing" }]
+)toml");
+  const std::string dir = ::testing::TempDir() + "grasplab_mix";
+  std::filesystem::remove_all(dir);
+  StudyOptions o;
+  o.out_dir = dir;
+  runStudy(study, o);
+  EXPECT_THROW(runStudy(study, o), InputError);  // results exist, no --resume
+  o.resume = true;
+  const StudyResult again = runStudy(study, o);  // nothing left to run
+  EXPECT_EQ(again.trials_run, 0);
+  EXPECT_EQ(again.trials_resumed, 1);
+  CompiledStudy other = study;
+  other.spec.seed = 99;
+  EXPECT_THROW(runStudy(other, o), InputError);  // a different study
+}
+
+}  // namespace
+}  // namespace grasplab
