@@ -18,6 +18,7 @@ add_library(grasplab SHARED
   src/sensors.cpp
   src/scene.cpp
   src/experiment_toml.cpp
+  src/launch.cpp
   src/sha256.cpp
   src/study.cpp
   src/trial.cpp

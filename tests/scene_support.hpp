@@ -7,6 +7,7 @@
 
 #include "grasplab/ground_truth.hpp"
 #include "grasplab/hand_kinematics.hpp"
+#include "grasplab/launch.hpp"
 #include "grasplab/plugin_host.hpp"
 #include "grasplab/robot_session.hpp"
 #include "grasplab/scene.hpp"
@@ -53,23 +54,21 @@ struct TableScene {
     session->setObject(object);
   }
 
-  // Places the palm so that the fingertip centres' plane is `hover_m` above the surface, centred
-  // over `above` (world), tilted by `tilt` (applied about the fingertips' centroid).
+  // Places the palm (grasplab::launchPalmPose) so that the fingertip centres are `hover_m` above
+  // the surface, the grasp centre over `above` (world), palm x along `yaw`, tilted by `tilt`
+  // (applied about the grasp centre).
   bool launch(const btVector3& above, double yaw, const btQuaternion& tilt, double hover_m, std::string* why = nullptr) {
-    const auto tips = fingertipsInPalm(session->rig());
-    const btVector3 centroid = (tips[0] + tips[1] + tips[2]) / 3.0;
-    const double tip_radius = 0.009;
-    // Palm z points down (into the table); palm x along `yaw`.
-    const btMatrix3x3 down(btQuaternion(btVector3(0, 0, 1), yaw) * btQuaternion(btVector3(1, 0, 0), M_PI));
-    btTransform palm(down, btVector3(0, 0, 0));
-    const btVector3 c_world_offset = palm.getBasis() * centroid;
-    const btVector3 target_centroid(above.x(), above.y(), surface.getOrigin().z() + hover_m + tip_radius);
-    palm.setOrigin(target_centroid - c_world_offset);
-    // Tilt about the centroid.
-    const btTransform about(btQuaternion::getIdentity(), target_centroid);
-    palm = about * btTransform(tilt) * about.inverse() * palm;
-    return session->placePalm(palm, why);
+    LaunchRequest r;
+    r.target_world = above;
+    r.x_hint_world = btVector3(std::cos(yaw), std::sin(yaw), 0.0);
+    r.surface_point = surface.getOrigin();
+    r.surface_normal = surface.getBasis().getColumn(2);
+    r.hover_m = hover_m + kTipRadius;
+    r.tilt_rad = tilt.getAngle();
+    r.tilt_axis_world = tilt.getAngle() > 0.0 ? tilt.getAxis() : btVector3(1, 0, 0);
+    return session->placePalm(launchPalmPose(fingertipsInPalm(session->rig()), r), why);
   }
+  static constexpr double kTipRadius = 0.009;  // m; `hover_m` above is measured from the tips' bottom
 
   double peakFingerForce() const { return measureContactForces(world->bullet(), session->rig()).peak_finger_force_n; }
 };

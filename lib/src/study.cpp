@@ -251,6 +251,7 @@ class TraceBuffer {
     out_ << "t,primitive,wrist_fx,wrist_fy,wrist_fz,strain_1,strain_2,strain_3,contact_1,contact_2,contact_3,"
             "hand_vx,hand_vy,hand_vz,hand_wx,hand_wy,hand_wz,finger_q_1,finger_q_2,finger_q_3,"
             "finger_target_1,finger_target_2,finger_target_3,reached_1,reached_2,reached_3,stuck_1,stuck_2,stuck_3,"
+            "broken_away_1,broken_away_2,broken_away_3,"
             "palm_height,object_z\n";
     out_ << std::setprecision(6);
   }
@@ -265,6 +266,7 @@ class TraceBuffer {
     for (double v : r.finger_target) out_ << ',' << v;
     for (int v : r.finger_reached) out_ << ',' << v;
     for (int v : r.finger_stuck) out_ << ',' << v;
+    for (int v : r.finger_broken_away) out_ << ',' << v;
     out_ << ',' << r.palm_height << ',' << r.object_z << '\n';
   }
   void write(const std::string& path) const {

@@ -11,6 +11,7 @@
 #include "grasplab/assets.hpp"
 #include "grasplab/ground_truth.hpp"
 #include "grasplab/hand_kinematics.hpp"
+#include "grasplab/launch.hpp"
 #include "grasplab/random.hpp"
 #include "grasplab/rig.hpp"
 #include "grasplab/robot_session.hpp"
@@ -425,25 +426,17 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
                                      ? btTransform(btQuaternion::getIdentity(), object_model.links.front().inertial.principal_frame.getOrigin())
                                      : object_model.grasp_sites.front().in_link;
   const btTransform perceived_site = perceived_object * site_local;
-  const btVector3 n = perception.surface_normal.normalized();
-  btVector3 x = perceived_site.getBasis().getColumn(0);
-  x -= n * x.dot(n);
-  if (x.length2() < 1e-9) x = perceived_site.getBasis().getColumn(1) - n * perceived_site.getBasis().getColumn(1).dot(n);
-  x.normalize();
-  const btVector3 z = -n, y = z.cross(x);
-  const btMatrix3x3 palm_basis(x.x(), y.x(), z.x(), x.y(), y.y(), z.y(), x.z(), y.z(), z.z());
-  const auto tips = fingertipsInPalm(session.rig());
-  const btVector3 centroid = (tips[0] + tips[1] + tips[2]) / 3.0;
-  const btVector3 site_on_plane = perceived_site.getOrigin() - n * (perceived_site.getOrigin() - perception.surface_point).dot(n);
-  const btVector3 target_centroid = site_on_plane + n * spec.launch.hover_m;
-  btTransform palm(palm_basis, target_centroid - palm_basis * centroid);
   const double launch_tilt = launch_rng.uniform(spec.launch.tilt_rad[0], spec.launch.tilt_rad[1]);
   const double launch_axis_angle = launch_rng.uniform(0.0, 2.0 * M_PI);
-  if (launch_tilt > 0.0) {
-    const btVector3 axis = sx * std::cos(launch_axis_angle) + sy * std::sin(launch_axis_angle);
-    const btTransform about(btQuaternion::getIdentity(), target_centroid);
-    palm = about * btTransform(btQuaternion(axis, launch_tilt)) * about.inverse() * palm;
-  }
+  LaunchRequest launch;
+  launch.target_world = perceived_site.getOrigin();
+  launch.x_hint_world = perceived_site.getBasis().getColumn(0);
+  launch.surface_point = perception.surface_point;
+  launch.surface_normal = perception.surface_normal;
+  launch.hover_m = spec.launch.hover_m;
+  launch.tilt_rad = launch_tilt;
+  launch.tilt_axis_world = sx * std::cos(launch_axis_angle) + sy * std::sin(launch_axis_angle);
+  const btTransform palm = launchPalmPose(fingertipsInPalm(session.rig()), launch);
   rec.samples.insert(rec.samples.end(), {{"launch_tilt_rad", launch_tilt}, {"launch_tilt_axis_rad", launch_axis_angle}});
   std::string why;
   if (!session.placePalm(palm, &why)) {
@@ -472,7 +465,10 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
   }
   (void)session.sense(0.0);
   const btVector3 wrist_at_launch = session.lastWrench().force;
-  const btVector3 object_start = object.rootPose().getOrigin();
+  // Positions are judged at the object's centre of mass (its root link's), not its frame origin,
+  // which can lie at one end and swing far when the object turns in the grasp.
+  auto comOf = [&] { return object.multibody().getBasePos(); };
+  const btVector3 object_start = comOf();
   const btVector3 long_axis = longAxisInLink(object_model);
   const double elevation_start = elevation(object.rootPose().getBasis() * long_axis, normal);
   sim_start = world.time();
@@ -483,13 +479,13 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
     for (int e : session.strainGauges().overloadEvents()) total += e;
     return total;
   };
-  auto riseOf = [&] { return (object.rootPose().getOrigin() - object_start).dot(normal); };
+  auto riseOf = [&] { return (comOf() - object_start).dot(normal); };
 
   for (const CompiledStudy::Step& step : steps) {
     PrimitiveInstance instance(step.plugin, step.parameter_values);
     const std::string& name = step.plugin->description().name;
     const btVector3 palm_before = session.truePalmPose().getOrigin();
-    const btVector3 object_before = object.rootPose().getOrigin();
+    const btVector3 object_before = comOf();
     double max_rise = riseOf();
     const PrimitiveOutcome o = runPrimitive(session, instance, step.spec.time_budget_s, [&](const grasplab_sensor_frame& f, const PrimitiveStep& s) {
       const GroundTruthContacts c = measureContactForces(world.bullet(), session.rig());
@@ -512,9 +508,10 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
         row.finger_target[i] = session.fingers().target(i);
         row.finger_reached[i] = f.finger_reached[i];
         row.finger_stuck[i] = f.finger_stuck[i];
+        row.finger_broken_away[i] = f.finger_broken_away[i];
       }
       row.palm_height = (session.truePalmPose().getOrigin() - surface.getOrigin()).dot(normal);
-      row.object_z = object.rootPose().getOrigin().z();
+      row.object_z = comOf().z();
       trace(row);
     });
     rec.durations_s.emplace_back(name, o.duration_s);
@@ -546,7 +543,7 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
       }
       rec.object_rise_m = riseOf();
       const btVector3 palm_moved = session.truePalmPose().getOrigin() - palm_before;
-      const btVector3 object_moved = object.rootPose().getOrigin() - object_before;
+      const btVector3 object_moved = comOf() - object_before;
       btVector3 lag = object_moved - palm_moved;
       lag -= normal * lag.dot(normal);
       rec.transport_error_m = lag.length();
@@ -570,7 +567,7 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
         finish("sim_error", "the simulation blew up after the release");
         return rec;
       }
-      const btVector3 placed = object.rootPose().getOrigin();
+      const btVector3 placed = comOf();
       btVector3 moved = placed - carried;
       moved -= normal * moved.dot(normal);
       rec.placement_error_m = moved.length();

@@ -3,12 +3,14 @@
 // Starts with the fingertips on the support surface (after compliant_landing). Two loops run
 // together: the hand moves only along its palm normal in compliance with the wrist force,
 //     v = K_fp * deadband(F_t - f_n),  f_n = (F - F_r) . n,
-// keeping the fingertips pressed on the surface with about F_t while the fingers advance through
-// their waypoints; the next waypoints go out only when every finger has reached (or is blocked
-// at) its current one, so lagging fingers are waited for. Pinch: a finger whose strain shows the
-// object stops there and keeps squeezing with the grasp torque. Envelop: after the pinch the
-// fingers get more torque while the hand pushes down, so the object slips toward the palm, and
-// they close fully.
+// (F_r recorded at the start, with the tips already pressing on the surface after the landing)
+// keeping that press, plus F_t, while the fingers advance through their waypoints; the next
+// waypoints go out only when every finger has reached (or is blocked at) its current one, so
+// lagging fingers are waited for. Pinch: a finger stops where its strain departs from the
+// reference by the threshold (contact_direction = either; `closing` counts only the object
+// resisting the closing tip) or where it is blocked (stop_when_blocked), and keeps squeezing with
+// the grasp torque. Envelop: after the pinch the fingers get more torque while the hand pushes
+// down, so the object slips toward the palm, and they close fully.
 #include <grasplab/compliance.hpp>
 #include <grasplab/primitive.hpp>
 
@@ -32,11 +34,18 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
         real("final_inner_rad", 2.3, 0.5, 2.44, "rad", "inner-joint angle of the last waypoint (fully closed is 2.44)"),
         real("waypoint_step_rad", 0.03, 0.005, 1.0, "rad", "spacing of the inner-joint waypoints (small: the fingers close slowly)"),
         real("strain_threshold_counts", 400, 1, 4000, "counts",
-             "object contact when |S - S_ref| exceeds this (above the table-drag changes while sliding)"),
+             "object contact when S - S_ref exceeds this (the object pushes the tip against its closing direction)"),
+        grasplab::plugin::choice("contact_direction", "closing,either", 1,
+                                 "closing: object contact only when S - S_ref exceeds the threshold; either: |S - S_ref|"),
+        grasplab::plugin::boolean("stop_when_blocked", true, "also stop a finger that is blocked (not progressing) without strain"),
         real("reference_delay_s", 0.15, 0.0, 2.0, "s",
              "strain references follow the readings this long after the start (the landing press eases as the tips start to slide)"),
-        real("attractive_force_n", 4.0, 0.0, 30.0, "N", "F_t: fingertip push on the surface kept while closing"),
-        real("grasp_torque_nm", 0.7, 0.05, 1.5, "N m", "inner-joint torque ceiling while closing and holding"),
+        real("attractive_force_n", 4.0, -10.0, 30.0, "N",
+             "F_t: push on the surface added to the press at the start (landing leaves the tips pressing with its own F_t)"),
+        real("closing_torque_nm", 0.7, 0.05, 1.5, "N m",
+             "inner-joint torque ceiling while a finger closes along the surface (below the TorqueSwitch breakaway, 0.6 N m, so that table friction does not break it away)"),
+        real("grasp_torque_nm", 0.7, 0.05, 1.5, "N m",
+             "inner-joint torque ceiling of a finger once it is on the object (the squeeze; above the breakaway the outer link takes over and can overload the strain gauge)"),
         real("squeeze_rad", 0.3, 0.0, 1.0, "rad", "a stopped finger's target lies this far past its contact, so it keeps pressing"),
         real("envelop_torque_nm", 1.4, 0.05, 1.5, "N m", "envelop: inner-joint torque after the pinch"),
         real("envelop_push_n", 12.0, 0.0, 30.0, "N", "envelop: surface push while the object slips toward the palm"),
@@ -53,10 +62,13 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     final_ = p.get("final_inner_rad");
     step_ = p.get("waypoint_step_rad");
     threshold_ = p.get("strain_threshold_counts");
+    either_direction_ = p.getInt("contact_direction") == 1;
+    stop_when_blocked_ = p.get("stop_when_blocked") != 0.0;
     reference_delay_ = p.get("reference_delay_s");
     attractive_ = p.get("attractive_force_n");
     compliance_.configure(p);
     grasp_torque_ = p.get("grasp_torque_nm");
+    closing_torque_ = p.get("closing_torque_nm");
     squeeze_ = p.get("squeeze_rad");
     envelop_torque_ = p.get("envelop_torque_nm");
     envelop_push_ = p.get("envelop_push_n");
@@ -79,24 +91,35 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
 
   grasplab::plugin::Status update(const grasplab::plugin::SensorFrame& frame, double dt, grasplab::plugin::Command& command) override {
     if (!sent_torque_) {
-      command.fingerTorqueLimits({grasp_torque_, grasp_torque_, grasp_torque_});
+      command.fingerTorqueLimits({closing_torque_, closing_torque_, closing_torque_});
       sent_torque_ = true;
     }
     // Object contact: strain departs from its value on the surface at the start (pinch stop).
     const bool detecting = frame.time() >= reference_delay_;
+    bool torque_changed = false;
     for (int f = 0; f < 3; ++f) {
       const std::size_t i = static_cast<std::size_t>(f);
       if (!detecting) {
         strain_ref_[i] = frame.strain(f);
         continue;
       }
-      const bool pressed = std::abs(frame.strain(f) - strain_ref_[i]) > threshold_;
-      const bool blocked = frame.fingerStuck(f);  // not progressing toward its waypoint
+      // `closing`: only the object resisting the closing tip (positive strain) counts. A blocked
+      // finger that is not stopped keeps its torque-limited target, and the coordination below
+      // counts it as there.
+      const int change = frame.strain(f) - strain_ref_[i];
+      const bool pressed = either_direction_ ? std::abs(change) > threshold_ : change > threshold_;
+      const bool blocked = stop_when_blocked_ && frame.fingerStuck(f);
       if (!stopped_[i] && !enveloping_ && (pressed || blocked)) {
         stopped_[i] = true;
         contact_time_[i] = frame.time();
         waypoint_[i] = std::min(2.44, frame.fingerInner(f) + squeeze_);  // keep pressing on the object
+        torque_changed = true;
       }
+    }
+    if (torque_changed && !enveloping_) {
+      std::array<double, 3> limits{};
+      for (std::size_t i = 0; i < 3; ++i) limits[i] = stopped_[i] ? grasp_torque_ : closing_torque_;
+      command.fingerTorqueLimits(limits);
     }
     // Waypoint coordination: advance every moving finger only when all have reached theirs (or
     // are blocked at them).
@@ -149,9 +172,9 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     return true;
   }
 
-  bool envelop_ = false, enveloping_ = false, sent_torque_ = false;
+  bool envelop_ = false, enveloping_ = false, sent_torque_ = false, either_direction_ = true, stop_when_blocked_ = true;
   double final_ = 2.3, step_ = 0.03, threshold_ = 400, attractive_ = 4;
-  double grasp_torque_ = 0.7, squeeze_ = 0.3, envelop_torque_ = 1.4, envelop_push_ = 12, timeout_ = 8;
+  double grasp_torque_ = 0.7, closing_torque_ = 0.7, squeeze_ = 0.3, envelop_torque_ = 1.4, envelop_push_ = 12, timeout_ = 8;
   double envelop_start_ = 0, reference_delay_ = 0.15;
   grasplab::plugin::ForceCompliance compliance_;
   Vec3 force_ref_ = Vec3::Zero();

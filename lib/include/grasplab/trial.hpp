@@ -65,7 +65,7 @@ struct TrialRecord {
   std::string failed_step;   // plugin that ended the trial, "" when none
   double peak_fingertip_force_n = 0.0;  // ground truth, largest per-finger normal force
   double peak_wrist_force_n = 0.0;      // |F - F_launch| of the wrist sensor reading
-  double object_rise_m = 0.0;           // object COM rise at the end of the lift (ground truth)
+  double object_rise_m = 0.0;           // object centre-of-mass rise at the end of the lift (ground truth)
   double transport_error_m = NAN;       // horizontal lag of the object behind the carry
   double placement_error_m = NAN;       // horizontal, where released vs where carried
   double placement_tilt_rad = NAN;      // change of the long axis elevation over the trial
@@ -88,9 +88,9 @@ struct TraceRow {
   int contact[3]{};                      // ground truth: finger touches anything (0/1)
   double hand_v[3]{}, hand_w[3]{};       // commanded palm twist, m/s and rad/s
   double finger_q[3]{}, finger_target[3]{};  // inner joints, rad
-  int finger_reached[3]{}, finger_stuck[3]{};
+  int finger_reached[3]{}, finger_stuck[3]{}, finger_broken_away[3]{};  // finger controller flags
   double palm_height = 0.0;              // m above the true table top (palm origin)
-  double object_z = 0.0;                 // m, object frame origin, world
+  double object_z = 0.0;                 // m, object centre of mass, world
 };
 using TraceSink = std::function<void(const TraceRow&)>;
 
