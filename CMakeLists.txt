@@ -19,6 +19,14 @@ set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 
 option(GRASPLAB_BUILD_TESTS "Build the test suite" ON)
 option(GRASPLAB_WERROR "Treat compiler warnings as errors" OFF)
+option(GRASPLAB_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GRASPLAB_FUZZ "Build the libFuzzer targets (clang; implies nothing else)" OFF)
+
+if(GRASPLAB_SANITIZE)
+  # Every GraspLab target (library, program, plugins, tests); Debian's libraries stay as they are.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 # --- Dependencies: Debian packages only (scripts/install-deps installs them).
 find_package(PkgConfig REQUIRED)
@@ -48,6 +56,9 @@ add_subdirectory(experiments)
 if(GRASPLAB_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(GRASPLAB_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()
 
 # --- Install: library, headers, program, plugins, assets and a CMake package.

@@ -158,8 +158,10 @@ btTransform Loader::origin(const XMLElement* parent, const std::string& element)
   if (!o) return btTransform::getIdentity();
   static const std::vector<double> zero{0, 0, 0};
   std::vector<double> xyz, rpy;
-  const bool ok = numbers(o, "xyz", 3, element + " <origin>", xyz, &zero) &
-                  numbers(o, "rpy", 3, element + " <origin>", rpy, &zero);
+  // Both are read (no short circuit) so that both report their problems.
+  const bool xyz_ok = numbers(o, "xyz", 3, element + " <origin>", xyz, &zero);
+  const bool rpy_ok = numbers(o, "rpy", 3, element + " <origin>", rpy, &zero);
+  const bool ok = xyz_ok && rpy_ok;
   if (!ok) return btTransform::getIdentity();
   return transformFromRpy(btVector3(xyz[0], xyz[1], xyz[2]), btVector3(rpy[0], rpy[1], rpy[2]));
 }
@@ -286,7 +288,9 @@ void Loader::validateJoint(XmlJoint& joint) {
   const XMLElement* limit = e->FirstChildElement("limit");
   if (limit) {
     double lo = 0, hi = 0, x = 0;
-    const bool ok = number(limit, "lower", el + " <limit>", lo, false) & number(limit, "upper", el + " <limit>", hi, false);
+    const bool lower_ok = number(limit, "lower", el + " <limit>", lo, false);  // both report
+    const bool upper_ok = number(limit, "upper", el + " <limit>", hi, false);
+    const bool ok = lower_ok && upper_ok;
     if (ok && (joint.type == "revolute" || joint.type == "prismatic") && lo > hi)
       problem(limit, el + " <limit>", "lower limit is above the upper limit");
     if (number(limit, "effort", el + " <limit>", x, joint.type == "revolute" || joint.type == "prismatic") && x < 0)
