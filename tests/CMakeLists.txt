@@ -65,8 +65,9 @@ target_compile_definitions(test_grasp PRIVATE GRASPLAB_BUILT_PLUGIN_DIR="${CMAKE
 add_dependencies(test_grasp compliant_landing compliant_grasp lift_transport compliant_release)
 
 grasplab_test(test_study study test_study.cpp)
-target_compile_definitions(test_study PRIVATE GRASPLAB_BUILT_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
-add_dependencies(test_study compliant_landing compliant_grasp lift_transport compliant_release)
+target_compile_definitions(test_study PRIVATE GRASPLAB_BUILT_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins"
+                           GRASPLAB_TEST_PLUGIN_DIR="${GRASPLAB_TEST_PLUGIN_DIR}")
+add_dependencies(test_study compliant_landing compliant_grasp lift_transport compliant_release ${broken_targets})
 
 # Study runs through the program: kill -9 and --resume, the folder lock; every shipped descriptor.
 add_test(NAME study.faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_study_faults.sh $<TARGET_FILE:grasplab_cli>

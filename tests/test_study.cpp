@@ -386,3 +386,49 @@ steps = [{ plugin = "compliant_landing", role = "landing" }]
 
 }  // namespace
 }  // namespace grasplab
+
+namespace grasplab {
+namespace {
+
+TEST(Study, BrokenPrimitivesEndTheirTrialsAndTheStudyGoesOn) {
+  ExperimentSpec spec = parseExperiment(R"toml(
+[study]
+name = "faults"
+trials_per_condition = 2
+[objects.pen]
+asset = "objects/pen.urdf"
+[preshapes.cup]
+[methods.throws]
+steps = [{ plugin = "broken_throws_in_update" }, { plugin = "compliant_landing" }]
+[methods.nan]
+steps = [{ plugin = "broken_nan_command" }]
+[methods.forever]
+steps = [{ plugin = "broken_never_finishes", time_budget_s = 0.5 }]
+[methods.fine]
+steps = [{ plugin = "compliant_landing", role = "landing" }]
+)toml",
+                                        "faults.toml");
+  spec.asset_directory = test::assetPath("");
+  const CompiledStudy study = compileStudy(spec, PluginRegistry({GRASPLAB_BUILT_PLUGIN_DIR, GRASPLAB_TEST_PLUGIN_DIR}));
+  const std::string dir = ::testing::TempDir() + "grasplab_faults";
+  std::filesystem::remove_all(dir);
+  StudyOptions o;
+  o.out_dir = dir;
+  o.jobs = 2;
+  const StudyResult r = runStudy(study, o);
+  ASSERT_TRUE(r.summary.complete);
+  std::map<std::string, std::map<std::string, int>> by_method;
+  for (const ConditionSummary& c : r.summary.conditions) {
+    EXPECT_EQ(c.trials, 2);
+    by_method[c.condition.factors.back().second] = c.failures;
+    if (c.condition.factors.back().second == "fine") EXPECT_EQ(c.successes, 2);
+  }
+  EXPECT_EQ(by_method["throws"]["plugin_error"], 2);
+  EXPECT_EQ(by_method["nan"]["plugin_error"], 2);
+  EXPECT_EQ(by_method["forever"]["timeout"], 2);
+  for (const TrialRecord& t : readTrialRecords(dir))
+    if (t.outcome == "plugin_error") EXPECT_FALSE(t.reason.empty());
+}
+
+}  // namespace
+}  // namespace grasplab
