@@ -43,7 +43,7 @@ target_link_libraries(grasplab
   PRIVATE PkgConfig::URDFDOM PkgConfig::TINYXML2 PkgConfig::ASSIMP PkgConfig::KDL PkgConfig::SQLITE3 PkgConfig::QHULL tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads)
 set_target_properties(grasplab PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 
-add_executable(grasplab_cli cli/main.cpp cli/inspect.cpp cli/smoke.cpp cli/plugins.cpp cli/study.cpp)
+add_executable(grasplab_cli cli/main.cpp cli/inspect.cpp cli/smoke.cpp cli/plugins.cpp cli/study.cpp cli/bench.cpp)
 set_target_properties(grasplab_cli PROPERTIES OUTPUT_NAME grasplab)
 target_compile_options(grasplab_cli PRIVATE ${GRASPLAB_WARNINGS})
 target_link_libraries(grasplab_cli PRIVATE grasplab nlohmann_json::nlohmann_json CLI11::CLI11)

@@ -29,27 +29,30 @@ def load(dirs):
             sys.exit(f"{path}: {e}")
         for c in s["conditions"]:
             c["study"] = s["study"]
+            c["folder"] = os.path.basename(os.path.normpath(d))
             conditions.append(c)
     return conditions
 
 
-def label(c, varying):
-    return "\n".join(f"{k}={c['factors'][k]}" for k in varying) or c["id"]
+def label(c, varying, with_folder):
+    text = "\n".join(f"{k}={c['factors'][k]}" for k in varying) or c["id"]
+    return f"{c['folder']}\n{text}" if with_folder else text
 
 
 def bars(conditions, out):
     keys = list(conditions[0]["factors"].keys())
     varying = [k for k in keys if len({c["factors"][k] for c in conditions}) > 1]
-    fig, ax = plt.subplots(figsize=(max(5, 1.1 * len(conditions)), 4.5))
+    fig, ax = plt.subplots(figsize=(max(5, 1.7 * len(conditions)), 4.5))
     xs = range(len(conditions))
     rates = [100 * c["success_rate"] for c in conditions]
-    lo = [100 * (c["success_rate"] - c["ci95"][0]) for c in conditions]
-    hi = [100 * (c["ci95"][1] - c["success_rate"]) for c in conditions]
+    lo = [max(0.0, 100 * (c["success_rate"] - c["ci95"][0])) for c in conditions]
+    hi = [max(0.0, 100 * (c["ci95"][1] - c["success_rate"])) for c in conditions]
     ax.bar(xs, rates, yerr=[lo, hi], capsize=4, color="#4c72b0")
     for x, c in zip(xs, conditions):
-        ax.text(x, 2, f"{c['successes']}/{c['trials']}", ha="center", color="white", fontsize=8)
+        ax.text(x, 100 * c["ci95"][1] + 2, f"{c['successes']}/{c['trials']}", ha="center", fontsize=8)
     ax.set_xticks(list(xs))
-    ax.set_xticklabels([label(c, varying) for c in conditions], fontsize=8)
+    with_folder = len({c["folder"] for c in conditions}) > 1
+    ax.set_xticklabels([label(c, varying, with_folder) for c in conditions], fontsize=8)
     ax.set_ylim(0, 105)
     ax.set_ylabel("success rate (%) with Wilson 95% CI")
     ax.set_title(", ".join(sorted({c["study"] for c in conditions})))
@@ -76,7 +79,8 @@ def lines(conditions, factor, out):
                 continue
             xs = [i for i, _ in pts]
             ys = [100 * c["success_rate"] for _, c in pts]
-            err = [[100 * (c["success_rate"] - c["ci95"][0]) for _, c in pts], [100 * (c["ci95"][1] - c["success_rate"]) for _, c in pts]]
+            err = [[max(0.0, 100 * (c["success_rate"] - c["ci95"][0])) for _, c in pts],
+                   [max(0.0, 100 * (c["ci95"][1] - c["success_rate"])) for _, c in pts]]
             ax.errorbar(xs, ys, yerr=err, marker="o", capsize=3, label=m)
         ax.set_title(obj)
         ax.set_xticks(range(len(levels)))

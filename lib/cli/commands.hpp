@@ -21,6 +21,7 @@ Action addSmoke(CLI::App& app, const CommonOptions& common);
 Action addPlugins(CLI::App& app, const CommonOptions& common);
 Action addValidate(CLI::App& app, const CommonOptions& common);
 Action addRun(CLI::App& app, const CommonOptions& common);
+Action addBench(CLI::App& app, const CommonOptions& common);
 
 // Resolved asset directory; throws InputError when there is none.
 std::string assetDirectory(const CommonOptions& common);

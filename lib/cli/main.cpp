@@ -55,6 +55,11 @@ int main(int argc, char** argv) {
     add_common(sub);
     actions[sub] = cli::addRun(*sub, common);
   }
+  {
+    CLI::App* sub = app.add_subcommand("bench", "measure GraspLab against Bullet alone, trial speed, threads and memory");
+    add_common(sub);
+    actions[sub] = cli::addBench(*sub, common);
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -351,6 +351,8 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
     if (world_for_record) {
       rec.sim_time_s = world_for_record->time() - sim_start;
       rec.final_state_hash = world_for_record->stateHash();
+      rec.physics_wall_time_s = world_for_record->physicsWallSeconds();
+      rec.physics_steps = world_for_record->stepCount();
     }
     rec.outcome = outcome;
     rec.reason = reason;

@@ -1,5 +1,7 @@
 #include "grasplab/world.hpp"
 
+#include <chrono>
+
 #include <BulletCollision/BroadphaseCollision/btDbvtBroadphase.h>
 #include <BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
 #include <BulletCollision/CollisionDispatch/btDefaultCollisionConfiguration.h>
@@ -358,7 +360,9 @@ Body& World::addBody(std::shared_ptr<const RobotModel> model_ptr, const btTransf
 }
 
 void World::step() {
+  const auto start = std::chrono::steady_clock::now();
   impl_->world->stepSimulation(settings_.time_step_s, 0, settings_.time_step_s);
+  physics_wall_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ++steps_;
 }
 

@@ -75,6 +75,8 @@ struct TrialRecord {
   std::vector<std::pair<std::string, double>> samples;      // what was drawn: placement, errors
   double sim_time_s = 0.0;
   double wall_time_s = 0.0;             // not reproducible; excluded from comparisons
+  double physics_wall_time_s = 0.0;     // of wall_time_s, inside Bullet's step (benchmarks); not stored
+  std::int64_t physics_steps = 0;       // physics steps the trial took
   std::uint64_t final_state_hash = 0;   // World::stateHash() at the end of the trial
   std::vector<std::pair<double, std::uint64_t>> state_hashes;  // (world time, hash) at each step's end
 };

@@ -124,6 +124,9 @@ class World {
   void step(int steps);
   double time() const { return static_cast<double>(steps_) * settings_.time_step_s; }  // s
   std::int64_t stepCount() const { return steps_; }
+  // Wall-clock seconds spent inside Bullet's stepSimulation so far (for benchmarks: the rest of a
+  // trial's time is GraspLab's sensors, controllers and plugins).
+  double physicsWallSeconds() const { return physics_wall_s_; }
 
   // 64-bit FNV-1a hash of the bit patterns of every body's base pose and velocity and joint
   // positions and velocities: equal hashes mean bit-identical states.
@@ -141,6 +144,7 @@ class World {
   std::unique_ptr<Impl> impl_;
   std::vector<std::unique_ptr<Body>> bodies_;
   std::int64_t steps_ = 0;
+  double physics_wall_s_ = 0.0;
 };
 
 }  // namespace grasplab

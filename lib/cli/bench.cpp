@@ -1,0 +1,161 @@
+// grasplab bench [--json]: where a trial's time goes and how fast studies run, measured in one
+// run on this machine (BENCHMARKS.md explains the method):
+//   1. Bullet alone: the wall time inside Bullet's stepSimulation during the trials below (the
+//      same worlds in the same states), as physics steps per second;
+//   2. GraspLab: the same steps with sensors, controllers and the running primitives;
+//   3. one full trial per object of the descriptor: wall time and real-time factor;
+//   4. a study of N trials with -j 1 and -j 2: trials per minute and parallel efficiency;
+//   5. peak memory of one trial (a forked child runs it; its peak RSS above its start).
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iomanip>
+#include <iostream>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "commands.hpp"
+#include "grasplab/assets.hpp"
+#include "grasplab/experiment_toml.hpp"
+#include "grasplab/study.hpp"
+
+namespace grasplab::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+// kB from /proc/self/status (VmRSS, VmHWM).
+long procStatusKb(const std::string& key) {
+  std::ifstream f("/proc/self/status");
+  std::string line;
+  while (std::getline(f, line))
+    if (line.rfind(key + ":", 0) == 0) return std::stol(line.substr(key.size() + 1));
+  return -1;
+}
+
+// Peak RSS (MB) a forked child adds while it runs one trial.
+double trialPeakMemoryMb(const CompiledStudy& study, const Condition& condition) {
+  int pipe_fd[2];
+  if (pipe(pipe_fd) != 0) return -1.0;
+  const pid_t pid = fork();
+  if (pid == 0) {
+    close(pipe_fd[0]);
+    const long before = procStatusKb("VmRSS");
+    (void)runTrial(study, condition, 0);
+    const double mb = (procStatusKb("VmHWM") - before) / 1024.0;
+    if (write(pipe_fd[1], &mb, sizeof mb) != static_cast<ssize_t>(sizeof mb)) _exit(1);
+    _exit(0);
+  }
+  close(pipe_fd[1]);
+  double mb = -1.0;
+  if (pid < 0 || read(pipe_fd[0], &mb, sizeof mb) != static_cast<ssize_t>(sizeof mb)) mb = -1.0;
+  close(pipe_fd[0]);
+  if (pid > 0) waitpid(pid, nullptr, 0);
+  return mb;
+}
+
+double studyTrialsPerMinute(const CompiledStudy& study, int jobs, const std::string& dir) {
+  fs::remove_all(dir);
+  StudyOptions o;
+  o.out_dir = dir;
+  o.jobs = jobs;
+  const auto start = std::chrono::steady_clock::now();
+  const StudyResult r = runStudy(study, o);
+  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  fs::remove_all(dir);
+  return r.trials_run / (s / 60.0);
+}
+
+std::string defaultDescriptor(const std::string& assets) {
+  const fs::path p = fs::path(assets).parent_path() / "experiments" / "table1_repeatability.toml";
+  return fs::exists(p) ? p.string() : "";
+}
+
+}  // namespace
+
+Action addBench(CLI::App& app, const CommonOptions& common) {
+  struct Options {
+    bool json = false;
+    std::string descriptor;
+    int study_trials = 2;
+  };
+  auto o = std::make_shared<Options>();
+  app.add_flag("--json", o->json, "print the figures as one JSON object");
+  app.add_option("--descriptor", o->descriptor, "study to measure (default: experiments/table1_repeatability.toml)");
+  app.add_option("--study-trials", o->study_trials, "trials per condition of the -j 1 / -j 2 study")->check(CLI::Range(1, 1000));
+  return [o, &common]() {
+    const std::string assets = assetDirectory(common);
+    const std::string file = o->descriptor.empty() ? defaultDescriptor(assets) : o->descriptor;
+    if (file.empty()) throw InputError(SourceLocation{"--descriptor", 0, 0, ""}, "no default descriptor found; pass --descriptor FILE");
+    ExperimentSpec spec = loadExperimentFile(file);
+    if (spec.asset_directory.empty()) spec.asset_directory = assets;
+    const PluginRegistry plugins(PluginRegistry::defaultDirectories());
+    const auto compile_start = std::chrono::steady_clock::now();
+    const CompiledStudy study = compileStudy(spec, plugins);
+    const double startup_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - compile_start).count();
+    const std::vector<Condition> conditions = expandConditions(study);
+
+    // 1-3: one full trial per condition.
+    nlohmann::json trials = nlohmann::json::array();
+    double wall = 0.0, physics = 0.0, sim = 0.0;
+    std::int64_t steps = 0;
+    for (const Condition& c : conditions) {
+      const TrialRecord r = runTrial(study, c, 0);
+      wall += r.wall_time_s;
+      physics += r.physics_wall_time_s;
+      sim += r.sim_time_s;
+      steps += r.physics_steps;
+      trials.push_back({{"condition", c.id}, {"outcome", r.outcome}, {"wall_s", r.wall_time_s}, {"sim_s", r.sim_time_s},
+                        {"rtf", r.sim_time_s / r.wall_time_s}, {"bullet_share", r.physics_wall_time_s / r.wall_time_s}});
+    }
+    const double raw_steps_per_s = steps / physics;
+    const double grasplab_steps_per_s = steps / wall;
+    // 4: studies on one and two threads (trials are independent; the ratio is the efficiency).
+    ExperimentSpec small = spec;
+    small.trials_per_condition = o->study_trials;
+    for (ObjectSpec& obj : small.objects) obj.trials = 0;
+    small.name = "bench";
+    const CompiledStudy small_study = compileStudy(small, plugins);
+    const std::string scratch = (fs::temp_directory_path() / ("grasplab_bench_" + std::to_string(getpid()))).string();
+    const double tpm1 = studyTrialsPerMinute(small_study, 1, scratch + "_j1");
+    const double tpm2 = studyTrialsPerMinute(small_study, 2, scratch + "_j2");
+    // 5: memory.
+    const double memory_mb = trialPeakMemoryMb(study, conditions.front());
+
+    nlohmann::json j = {{"descriptor", file},
+                        {"study_startup_s", startup_s},
+                        {"raw_bullet_steps_per_s", raw_steps_per_s},
+                        {"grasplab_steps_per_s", grasplab_steps_per_s},
+                        {"overhead_ratio", wall / physics - 1.0},
+                        {"trial_rtf", sim / wall},
+                        {"trials", trials},
+                        {"trials_per_min_j1", tpm1},
+                        {"trials_per_min_j2", tpm2},
+                        {"parallel_efficiency", tpm2 / (2.0 * tpm1)},
+                        {"world_peak_rss_mb", memory_mb},
+                        {"hardware_threads", std::thread::hardware_concurrency()}};
+    if (o->json) {
+      std::cout << j.dump(2) << "\n";
+      return 0;
+    }
+    std::cout << std::fixed << std::setprecision(2) << "descriptor            " << file << "\n"
+              << "study start-up        " << startup_s << " s (models parsed once per study)\n"
+              << "Bullet alone          " << raw_steps_per_s << " steps/s (time inside stepSimulation)\n"
+              << "GraspLab              " << grasplab_steps_per_s << " steps/s (with sensors, controllers, primitives)\n"
+              << "overhead              " << 100.0 * (wall / physics - 1.0) << " %\n"
+              << "trial real-time factor " << sim / wall << " (simulated s / wall s, one core)\n";
+    for (const auto& t : trials)
+      std::cout << "  " << std::left << std::setw(64) << t["condition"].get<std::string>() << std::right << " rtf "
+                << t["rtf"].get<double>() << "  " << t["outcome"].get<std::string>() << "\n";
+    std::cout << "study -j 1             " << tpm1 << " trials/min\n"
+              << "study -j 2             " << tpm2 << " trials/min (parallel efficiency " << 100.0 * tpm2 / (2.0 * tpm1) << " %)\n"
+              << "one trial's peak RSS   " << memory_mb << " MB\n";
+    return 0;
+  };
+}
+
+}  // namespace grasplab::cli
