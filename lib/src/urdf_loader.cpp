@@ -25,6 +25,19 @@ using tinyxml2::XMLElement;
 namespace grasplab {
 
 namespace {
+// Plausibility bounds: a grasping scene has no 100 m links, no meshes scaled by more than 1000
+// (a mm-to-m slip goes the other way) and no 100 t links. Larger values are typos or attacks.
+constexpr double kMaxShapeSize_m = 100.0;
+constexpr double kMaxMeshScale = 1000.0;
+constexpr double kMaxLinkMass_kg = 1e5;
+std::string compact(double x) {
+  std::ostringstream o;
+  o << std::setprecision(6) << x;
+  return o.str();
+}
+}  // namespace
+
+namespace {
 
 bool parseNumbers(const char* text, std::vector<double>& out) {
   out.clear();
@@ -182,11 +195,17 @@ void Loader::validateGeometry(const XMLElement* owner, const std::string& elemen
   std::vector<double> v;
   auto positive = [&](const char* attr, std::size_t count) {
     if (!numbers(shape, attr, count, element + " <" + kind + ">", v)) return;
-    for (double x : v)
+    for (double x : v) {
       if (x <= 0.0) {
         problem(shape, element + " <" + kind + ">", std::string("'") + attr + "' must be positive");
         return;
       }
+      if (x > kMaxShapeSize_m) {
+        problem(shape, element + " <" + kind + ">",
+                std::string("'") + attr + "' is absurdly large (" + compact(x) + " m; at most 100 m)");
+        return;
+      }
+    }
   };
   if (kind == "box") {
     positive("size", 3);
@@ -201,8 +220,13 @@ void Loader::validateGeometry(const XMLElement* owner, const std::string& elemen
     if (shape->Attribute("scale")) {
       static const std::vector<double> one{1, 1, 1};
       if (numbers(shape, "scale", 3, element + " <mesh>", v, &one))
-        for (double x : v)
+        for (double x : v) {
           if (x == 0.0) problem(shape, element + " <mesh>", "'scale' has a zero component");
+          if (std::fabs(x) > kMaxMeshScale) {
+            problem(shape, element + " <mesh>", "'scale' is absurdly large (" + compact(x) + "; at most 1000)");
+            break;
+          }
+        }
     }
   } else {
     problem(shape, element, "unsupported geometry <" + kind + "> (box, cylinder, sphere or mesh)");
@@ -219,6 +243,8 @@ void Loader::validateLink(XmlLink& link) {
     if (!mass) problem(in, el + " <inertial>", "has no <mass>");
     else if (number(mass, "value", el + " <mass>", m, true) && m < 0.0)
       problem(mass, el, "mass must not be negative (" + std::to_string(m) + " kg)");
+    else if (m > kMaxLinkMass_kg)
+      problem(mass, el, "mass is absurdly large (" + compact(m) + " kg; at most 1e5 kg)");
     const XMLElement* inertia = in->FirstChildElement("inertia");
     if (!inertia) {
       problem(in, el + " <inertial>", "has no <inertia>");
