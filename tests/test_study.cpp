@@ -421,13 +421,56 @@ steps = [{ plugin = "compliant_landing", role = "landing" }]
   for (const ConditionSummary& c : r.summary.conditions) {
     EXPECT_EQ(c.trials, 2);
     by_method[c.condition.factors.back().second] = c.failures;
-    if (c.condition.factors.back().second == "fine") EXPECT_EQ(c.successes, 2);
+    if (c.condition.factors.back().second == "fine") {
+      EXPECT_EQ(c.successes, 2);
+    }
   }
   EXPECT_EQ(by_method["throws"]["plugin_error"], 2);
   EXPECT_EQ(by_method["nan"]["plugin_error"], 2);
   EXPECT_EQ(by_method["forever"]["timeout"], 2);
   for (const TrialRecord& t : readTrialRecords(dir))
-    if (t.outcome == "plugin_error") EXPECT_FALSE(t.reason.empty());
+    if (t.outcome == "plugin_error") {
+      EXPECT_FALSE(t.reason.empty());
+    }
+}
+
+}  // namespace
+}  // namespace grasplab
+
+namespace grasplab {
+namespace {
+
+TEST(Study, APhysicsBlowUpEndsItsTrialAsSimError) {
+  // Physics settings no one should use (20 ms steps, one solver iteration, 10 g): the simulation
+  // explodes; the trial ends as sim_error and the study still completes and writes its summary.
+  ExperimentSpec spec = parseExperiment(R"toml(
+[study]
+name = "blowup"
+trials_per_condition = 2
+[physics]
+time_step_s = 0.02
+solver_iterations = 1
+gravity_mps2 = [0, 0, -100]
+contact_erp = 1.0
+joint_erp = 1.0
+[objects.pen]
+asset = "objects/pen.urdf"
+[preshapes.cup]
+[methods.landing]
+steps = [{ plugin = "compliant_landing", role = "landing", time_budget_s = 5 }]
+)toml",
+                                        "blowup.toml");
+  spec.asset_directory = test::assetPath("");
+  const CompiledStudy study = compileStudy(spec, PluginRegistry({GRASPLAB_BUILT_PLUGIN_DIR}));
+  const std::string dir = ::testing::TempDir() + "grasplab_blowup";
+  std::filesystem::remove_all(dir);
+  StudyOptions o;
+  o.out_dir = dir;
+  const StudyResult r = runStudy(study, o);
+  ASSERT_TRUE(r.summary.complete);
+  ASSERT_EQ(r.summary.conditions.size(), 1u);
+  EXPECT_EQ(r.summary.conditions[0].failures.at("sim_error"), 2);
+  EXPECT_TRUE(std::filesystem::exists(dir + "/summary.json"));
 }
 
 }  // namespace
