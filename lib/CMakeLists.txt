@@ -17,6 +17,7 @@ add_library(grasplab SHARED
   src/robot_session.cpp
   src/sensors.cpp
   src/scene.cpp
+  src/comparison.cpp
   src/experiment_toml.cpp
   src/grasp_quality.cpp
   src/launch.cpp

@@ -475,3 +475,41 @@ steps = [{ plugin = "compliant_landing", role = "landing", time_budget_s = 5 }]
 
 }  // namespace
 }  // namespace grasplab
+
+#include "grasplab/comparison.hpp"
+
+namespace grasplab {
+namespace {
+
+TEST(Comparison, FisherExactTestMatchesPublishedValues) {
+  // Wikipedia's dieting example [[1, 9], [11, 3]]: two-sided p = 0.002759.
+  EXPECT_NEAR(fisherExactTwoSided(1, 9, 11, 3), 0.002759, 1e-6);
+  // [[3, 1], [1, 3]]: p = 0.4857 (R: fisher.test(matrix(c(3,1,1,3),2))).
+  EXPECT_NEAR(fisherExactTwoSided(3, 1, 1, 3), 0.485714, 1e-6);
+  EXPECT_DOUBLE_EQ(fisherExactTwoSided(5, 5, 5, 5), 1.0);
+  EXPECT_NEAR(fisherExactTwoSided(10, 0, 0, 10), 1.0825e-05, 1e-8);
+}
+
+TEST(Comparison, MethodsAreComparedWithinEachConditionAgainstTheFirst) {
+  auto cond = [](const std::string& object, const std::string& method, int trials, int successes) {
+    ConditionSummary c;
+    c.condition.factors = {{"object", object}, {"preshape", "cup"}, {"perception", "p"}, {"method", method}};
+    c.trials = trials;
+    c.successes = successes;
+    c.success_rate = static_cast<double>(successes) / trials;
+    c.ci95 = wilsonInterval(successes, trials);
+    return c;
+  };
+  const auto rows = compareMethods({cond("pen", "compliant", 14, 1), cond("pen", "geometric", 10, 9), cond("cup", "compliant", 8, 4),
+                                    cond("cup", "geometric", 8, 4)});
+  ASSERT_EQ(rows.size(), 2u);
+  ASSERT_EQ(rows[0].methods.size(), 2u);
+  EXPECT_EQ(rows[0].methods[1].method, "geometric");
+  EXPECT_NEAR(rows[0].methods[1].difference, 0.9 - 1.0 / 14, 1e-12);
+  EXPECT_NEAR(rows[0].methods[1].fisher_p, fisherExactTwoSided(1, 13, 9, 1), 1e-12);
+  EXPECT_DOUBLE_EQ(rows[1].methods[1].fisher_p, 1.0);
+  EXPECT_NE(comparisonTable(rows).find("Fisher p"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace grasplab

@@ -22,6 +22,7 @@ Action addPlugins(CLI::App& app, const CommonOptions& common);
 Action addValidate(CLI::App& app, const CommonOptions& common);
 Action addRun(CLI::App& app, const CommonOptions& common);
 Action addBench(CLI::App& app, const CommonOptions& common);
+Action addCompare(CLI::App& app, const CommonOptions& common);
 
 // Resolved asset directory; throws InputError when there is none.
 std::string assetDirectory(const CommonOptions& common);

@@ -60,6 +60,10 @@ int main(int argc, char** argv) {
     add_common(sub);
     actions[sub] = cli::addBench(*sub, common);
   }
+  {
+    CLI::App* sub = app.add_subcommand("compare", "compare methods across study folders: rates, CIs, differences, Fisher's exact test");
+    actions[sub] = cli::addCompare(*sub, common);
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -8,9 +8,11 @@
 #include <cstdio>
 #include <iomanip>
 #include <iostream>
+#include <set>
 #include <sstream>
 
 #include "commands.hpp"
+#include "grasplab/comparison.hpp"
 #include "grasplab/experiment_toml.hpp"
 #include "grasplab/study.hpp"
 
@@ -137,11 +139,29 @@ Action addRun(CLI::App& app, const CommonOptions& common) {
     std::cout << "study '" << r.summary.study << "' -> " << r.out_dir << " (" << r.trials_run << " trials run";
     if (r.trials_resumed) std::cout << ", " << r.trials_resumed << " from an earlier run";
     std::cout << ")\n\n" << summaryTable(r.summary);
+    std::set<std::string> methods;
+    for (const ConditionSummary& c : r.summary.conditions) methods.insert(c.condition.factors.back().second);
+    if (methods.size() > 1) std::cout << "\nmethods compared (difference and Fisher's exact test against the first):\n\n"
+                                      << comparisonTable(compareMethods(r.summary.conditions));
     if (r.interrupted) {
       std::cerr << "grasplab run: interrupted; finished trials are saved. Continue with: grasplab run " << cmd->file
                 << " --out " << r.out_dir << " --resume\n";
       return 130;
     }
+    return 0;
+  };
+}
+
+Action addCompare(CLI::App& app, const CommonOptions&) {
+  auto dirs = std::make_shared<std::vector<std::string>>();
+  app.add_option("dirs", *dirs, "study output folders (each with summary.json)")->required();
+  return [dirs]() {
+    std::vector<ConditionSummary> all;
+    for (const std::string& d : *dirs) {
+      const StudySummary s = loadSummaryJson(d + "/summary.json");
+      all.insert(all.end(), s.conditions.begin(), s.conditions.end());
+    }
+    std::cout << comparisonTable(compareMethods(all));
     return 0;
   };
 }

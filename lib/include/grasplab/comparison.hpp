@@ -1,0 +1,40 @@
+// Comparing methods across studies (grasplab compare): per condition without its method factor,
+// each method's success rate with its Wilson interval, the difference to the first method, and
+// Fisher's exact test on the 2 x 2 table of successes and failures; failure classes side by side.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "grasplab/study.hpp"
+
+namespace grasplab {
+
+// Two-sided Fisher exact test p-value for the table [[a, b], [c, d]] (counts >= 0): the sum of
+// the probabilities of all tables with the same margins that are no more likely than this one.
+double fisherExactTwoSided(int a, int b, int c, int d);
+
+struct MethodResult {
+  std::string method;
+  int trials = 0, successes = 0;
+  double success_rate = 0.0;
+  std::array<double, 2> ci95{0.0, 1.0};
+  std::map<std::string, int> failures;
+  double difference = 0.0;   // success_rate minus the first method's
+  double fisher_p = 1.0;     // against the first method
+};
+
+struct ComparisonRow {
+  std::vector<std::pair<std::string, std::string>> factors;  // every factor but the method
+  std::vector<MethodResult> methods;                          // in the order first seen
+};
+
+// Groups conditions (from one or more studies) by their factors other than the method.
+std::vector<ComparisonRow> compareMethods(const std::vector<ConditionSummary>& conditions);
+std::string comparisonTable(const std::vector<ComparisonRow>& rows);
+
+// Reads a study folder's summary.json back (conditions with factors, counts and failures);
+// throws InputError naming the file on a missing or malformed summary.
+StudySummary loadSummaryJson(const std::string& path);
+
+}  // namespace grasplab

@@ -1,0 +1,141 @@
+#include "grasplab/comparison.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <iomanip>
+#include <nlohmann/json.hpp>
+#include <set>
+#include <sstream>
+
+namespace grasplab {
+
+double fisherExactTwoSided(int a, int b, int c, int d) {
+  if (a < 0 || b < 0 || c < 0 || d < 0) return NAN;
+  const int row1 = a + b, row2 = c + d, col1 = a + c, n = a + b + c + d;
+  if (n == 0) return 1.0;
+  auto logChoose = [](int top, int k) { return std::lgamma(top + 1.0) - std::lgamma(k + 1.0) - std::lgamma(top - k + 1.0); };
+  // P(x) for the top-left cell x, hypergeometric with the margins fixed.
+  auto logP = [&](int x) { return logChoose(row1, x) + logChoose(row2, col1 - x) - logChoose(n, col1); };
+  const double observed = logP(a);
+  const int lo = std::max(0, col1 - row2), hi = std::min(row1, col1);
+  double p = 0.0;
+  for (int x = lo; x <= hi; ++x) {
+    const double lp = logP(x);
+    if (lp <= observed + 1e-7) p += std::exp(lp);  // relative tolerance for ties
+  }
+  return std::min(1.0, p);
+}
+
+std::vector<ComparisonRow> compareMethods(const std::vector<ConditionSummary>& conditions) {
+  std::vector<ComparisonRow> rows;
+  for (const ConditionSummary& c : conditions) {
+    std::vector<std::pair<std::string, std::string>> key;
+    std::string method;
+    for (const auto& f : c.condition.factors) {
+      if (f.first == "method") method = f.second;
+      else key.push_back(f);
+    }
+    auto it = std::find_if(rows.begin(), rows.end(), [&](const ComparisonRow& r) { return r.factors == key; });
+    if (it == rows.end()) {
+      rows.push_back(ComparisonRow{key, {}});
+      it = rows.end() - 1;
+    }
+    MethodResult m;
+    m.method = method;
+    m.trials = c.trials;
+    m.successes = c.successes;
+    m.success_rate = c.success_rate;
+    m.ci95 = c.ci95;
+    m.failures = c.failures;
+    it->methods.push_back(m);
+  }
+  for (ComparisonRow& r : rows) {
+    if (r.methods.empty()) continue;
+    const MethodResult& first = r.methods.front();
+    for (MethodResult& m : r.methods) {
+      m.difference = m.success_rate - first.success_rate;
+      m.fisher_p = fisherExactTwoSided(first.successes, first.trials - first.successes, m.successes, m.trials - m.successes);
+    }
+  }
+  return rows;
+}
+
+std::string comparisonTable(const std::vector<ComparisonRow>& rows) {
+  std::vector<std::vector<std::string>> table;
+  std::vector<std::string> shown;  // factors that vary between rows (at least the first)
+  if (!rows.empty())
+    for (std::size_t f = 0; f < rows.front().factors.size(); ++f) {
+      std::set<std::string> levels;
+      for (const auto& r : rows)
+        if (f < r.factors.size()) levels.insert(r.factors[f].second);
+      if (levels.size() > 1 || f == 0) shown.push_back(rows.front().factors[f].first);
+    }
+  std::vector<std::string> header = shown;
+  header.insert(header.end(), {"method", "trials", "success", "95% CI", "diff", "Fisher p", "failures"});
+  table.push_back(header);
+  for (const ComparisonRow& r : rows) {
+    for (std::size_t k = 0; k < r.methods.size(); ++k) {
+      const MethodResult& m = r.methods[k];
+      std::vector<std::string> row;
+      for (const auto& name : shown)
+        for (const auto& [f, level] : r.factors)
+          if (f == name) row.push_back(k == 0 ? level : "");
+      std::ostringstream rate, ci, diff, p, fails;
+      rate << std::fixed << std::setprecision(1) << 100.0 * m.success_rate << "%";
+      ci << std::fixed << std::setprecision(1) << "[" << 100.0 * m.ci95[0] << ", " << 100.0 * m.ci95[1] << "]";
+      if (k > 0) {
+        diff << std::showpos << std::fixed << std::setprecision(1) << 100.0 * m.difference << std::noshowpos;
+        p << std::setprecision(3) << m.fisher_p;
+      }
+      for (const auto& [cls, count] : m.failures) fails << (fails.tellp() > 0 ? ", " : "") << cls << " " << count;
+      row.insert(row.end(), {m.method, std::to_string(m.trials), rate.str(), ci.str(), k > 0 ? diff.str() : "-",
+                             k > 0 ? p.str() : "-", fails.str().empty() ? "-" : fails.str()});
+      table.push_back(row);
+    }
+  }
+  std::vector<std::size_t> width(header.size(), 0);
+  for (const auto& r : table)
+    for (std::size_t i = 0; i < r.size(); ++i) width[i] = std::max(width[i], r[i].size());
+  std::ostringstream s;
+  for (std::size_t k = 0; k < table.size(); ++k) {
+    for (std::size_t i = 0; i < table[k].size(); ++i) s << std::left << std::setw(static_cast<int>(width[i]) + 2) << table[k][i];
+    s << "\n";
+    if (k == 0) {
+      std::size_t total = 0;
+      for (std::size_t w : width) total += w + 2;
+      s << std::string(total, '-') << "\n";
+    }
+  }
+  return s.str();
+}
+
+StudySummary loadSummaryJson(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(SourceLocation{path, 0, 0, ""}, "cannot open the study summary (missing or unreadable)");
+  StudySummary s;
+  try {
+    const nlohmann::json j = nlohmann::json::parse(in);
+    s.study = j.at("study").get<std::string>();
+    s.seed = j.at("seed").get<std::uint64_t>();
+    s.descriptor_sha256 = j.at("descriptor_sha256").get<std::string>();
+    s.complete = j.value("complete", true);
+    for (const auto& c : j.at("conditions")) {
+      ConditionSummary cs;
+      cs.condition.id = c.at("id").get<std::string>();
+      for (const char* f : {"object", "preshape", "perception", "method"})
+        if (c.at("factors").contains(f)) cs.condition.factors.emplace_back(f, c.at("factors").at(f).get<std::string>());
+      cs.trials = c.at("trials").get<int>();
+      cs.successes = c.at("successes").get<int>();
+      cs.success_rate = c.at("success_rate").get<double>();
+      cs.ci95 = {c.at("ci95").at(0).get<double>(), c.at("ci95").at(1).get<double>()};
+      for (const auto& [k, v] : c.at("failures").items()) cs.failures[k] = v.get<int>();
+      s.conditions.push_back(std::move(cs));
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw InputError(SourceLocation{path, 0, 0, ""}, std::string("not a GraspLab summary: ") + e.what());
+  }
+  return s;
+}
+
+}  // namespace grasplab
