@@ -211,6 +211,9 @@ def write_obj(path, parts, comment):
             base += len(verts)
 
 
+FINGER_SEGMENTS, FINGER_RINGS = 16, 6
+
+
 def capsule_mesh(radius, length, segments=16, rings=6):
     """Capsule along +z: a cylinder of the given length from z=0 to z=length with hemispherical
     caps beyond both ends. Returns (vertices, faces)."""
@@ -493,11 +496,15 @@ def write(path, text):
 def gen_robots():
     d = os.path.join(ASSETS, "robots")
     # Finger meshes: rounded capsules (the stack notes: rounded finger links hold thin objects).
-    v, f = capsule_mesh(BH_INNER_RADIUS, BH_INNER - 2 * BH_INNER_RADIUS)
+    # 16 segments x 6 rings per cap: 194 hull vertices. The vertex count sets the cost of every
+    # GJK support query (half of all simulation time); 12 x 3 (74 vertices, within 0.31 mm of a
+    # true capsule) runs twice as fast but moves the grasp outcomes (BENCHMARKS.md), so it is not
+    # used yet.
+    v, f = capsule_mesh(BH_INNER_RADIUS, BH_INNER - 2 * BH_INNER_RADIUS, segments=FINGER_SEGMENTS, rings=FINGER_RINGS)
     v = [(x, y, z + BH_INNER_RADIUS) for x, y, z in v]
     write_obj(os.path.join(d, "meshes", "bh280_inner_link.obj"), [("inner", v, f)],
               "BH8-280 inner link: capsule along +z from the flexion joint")
-    v, f = capsule_mesh(BH_TIP_RADIUS, BH_OUTER - 0.006)
+    v, f = capsule_mesh(BH_TIP_RADIUS, BH_OUTER - 0.006, segments=FINGER_SEGMENTS, rings=FINGER_RINGS)
     v = [(x, y, z + 0.006) for x, y, z in v]
     write_obj(os.path.join(d, "meshes", "bh280_outer_link.obj"), [("outer", v, f)],
               "BH8-280 outer link with a rounded rubber fingertip, along +z from the distal joint")
