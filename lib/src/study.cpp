@@ -394,7 +394,8 @@ std::string summaryTable(const StudySummary& summary) {
     std::ostringstream rate, ci, force, fails;
     rate << std::fixed << std::setprecision(1) << 100.0 * c.success_rate << "%";
     ci << std::fixed << std::setprecision(1) << "[" << 100.0 * c.ci95[0] << ", " << 100.0 * c.ci95[1] << "]";
-    force << std::fixed << std::setprecision(1) << c.peak_fingertip_force_median_n << " / " << c.peak_fingertip_force_max_n;
+    if (c.trials > 0) force << std::fixed << std::setprecision(1) << c.peak_fingertip_force_median_n << " / " << c.peak_fingertip_force_max_n;
+    else force << "-";
     for (const auto& [k, v] : c.failures) fails << (fails.tellp() > 0 ? ", " : "") << k << " " << v;
     row.push_back(std::to_string(c.trials) + (c.trials < c.condition.trials ? "/" + std::to_string(c.condition.trials) : ""));
     row.insert(row.end(), {rate.str(), ci.str(), force.str(), fails.str().empty() ? "-" : fails.str()});
