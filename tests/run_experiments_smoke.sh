@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Every descriptor in experiments/ validates and runs one trial per condition; the C++ twin of
-# quickstart.toml gives the same trials as the TOML file.
+# Every descriptor in experiments/ validates and runs one trial per condition; `grasplab trial`
+# reproduces a row; the C++ twin of quickstart.toml gives the same trials as the TOML file.
 set -u
 grasplab=$1
 experiments=$2
@@ -18,6 +18,14 @@ for f in "$experiments"/*.toml; do
     echo "FAIL: $name did not run:"; cat "$tmp/$name.out"; fail=1
   fi
 done
+# `grasplab trial` re-runs one trial of a study with its own seed: the same outcome as its row.
+row_outcome=$(/usr/bin/python3 -c "import csv,sys; r=[x for x in csv.DictReader(open(sys.argv[1])) if x['trial']=='0']; print(r[0]['outcome'])" "$tmp/quickstart/trials.csv")
+"$grasplab" trial "$experiments/quickstart.toml" --condition 0 --trial 0 --trace "$tmp/trial0.csv" >"$tmp/trial.out" 2>&1
+if grep -q ": $row_outcome" "$tmp/trial.out" && [ -s "$tmp/trial0.csv" ]; then
+  echo "ok: grasplab trial reproduces trial 0 ($row_outcome) and writes its trace"
+else
+  echo "FAIL: grasplab trial gave: $(head -1 "$tmp/trial.out"), the study row says $row_outcome"; fail=1
+fi
 # The C++ twin: the same rows as quickstart.toml, but for the wall-clock column.
 "$cpp_twin" "$tmp/cpp" 1 2 >/dev/null || { echo "FAIL: the C++ twin did not run"; fail=1; }
 strip() { /usr/bin/python3 -c "

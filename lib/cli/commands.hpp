@@ -23,6 +23,7 @@ Action addValidate(CLI::App& app, const CommonOptions& common);
 Action addRun(CLI::App& app, const CommonOptions& common);
 Action addBench(CLI::App& app, const CommonOptions& common);
 Action addCompare(CLI::App& app, const CommonOptions& common);
+Action addTrial(CLI::App& app, const CommonOptions& common);
 
 // Resolved asset directory; throws InputError when there is none.
 std::string assetDirectory(const CommonOptions& common);

@@ -61,6 +61,11 @@ int main(int argc, char** argv) {
     actions[sub] = cli::addBench(*sub, common);
   }
   {
+    CLI::App* sub = app.add_subcommand("trial", "re-run one trial of a study (same seed, same result), optionally traced");
+    add_common(sub);
+    actions[sub] = cli::addTrial(*sub, common);
+  }
+  {
     CLI::App* sub = app.add_subcommand("compare", "compare methods across study folders: rates, CIs, differences, Fisher's exact test");
     actions[sub] = cli::addCompare(*sub, common);
   }

@@ -152,6 +152,45 @@ Action addRun(CLI::App& app, const CommonOptions& common) {
   };
 }
 
+Action addTrial(CLI::App& app, const CommonOptions& common) {
+  auto cmd = std::make_shared<StudyCommand>();
+  auto condition = std::make_shared<std::string>();
+  auto trial = std::make_shared<int>(0);
+  auto trace = std::make_shared<std::string>();
+  app.add_option("file", cmd->file, "experiment descriptor (TOML)")->required();
+  app.add_option("--condition", *condition, "condition id (as in trials.csv) or index (0-based)")->required();
+  app.add_option("--trial", *trial, "trial index within the condition")->check(CLI::NonNegativeNumber);
+  app.add_option("--trace", *trace, "write the trial's control-rate trace to this CSV file");
+  app.add_option("--seed", cmd->seed, "study seed (overrides the descriptor)")->check(CLI::NonNegativeNumber);
+  return [cmd, condition, trial, trace, &common]() {
+    const ExperimentSpec spec = loadSpec(*cmd, common);
+    const PluginRegistry plugins(PluginRegistry::defaultDirectories());
+    const CompiledStudy study = compileStudy(spec, plugins);
+    const std::vector<Condition> conditions = expandConditions(study);
+    const Condition* chosen = nullptr;
+    for (const Condition& c : conditions)
+      if (c.id == *condition || std::to_string(c.index) == *condition) chosen = &c;
+    if (!chosen) {
+      std::string ids;
+      for (const Condition& c : conditions) ids += "\n  " + std::to_string(c.index) + ": " + c.id;
+      throw InputError(SourceLocation{"--condition", 0, 0, ""}, "no condition '" + *condition + "'; the study has:" + ids);
+    }
+    TraceCsv csv;
+    const TrialRecord r = runTrial(study, *chosen, *trial, trace->empty() ? TraceSink{} : TraceSink([&csv](const TraceRow& row) { csv.add(row); }));
+    if (!trace->empty()) csv.write(*trace);
+    std::cout << chosen->id << " trial " << r.trial_index << " (seed " << r.seed << "): " << r.outcome;
+    if (!r.reason.empty()) std::cout << " (" << r.reason << ")";
+    std::cout << "\n  peak fingertip force " << r.peak_fingertip_force_n << " N, peak wrist force " << r.peak_wrist_force_n
+              << " N, object rise " << r.object_rise_m << " m, touch order " << (r.touch_order.empty() ? "-" : r.touch_order)
+              << ", " << r.sim_time_s << " s simulated in " << r.wall_time_s << " s\n";
+    for (const auto& [k, v] : r.samples) std::cout << "  sample " << k << " = " << v << "\n";
+    for (const auto& [k, v] : r.durations_s) std::cout << "  step " << k << ": " << v << " s\n";
+    for (const auto& [k, v] : r.metrics) std::cout << "  metric " << k << " = " << v << "\n";
+    if (!trace->empty()) std::cout << "  trace: " << *trace << "\n";
+    return r.outcome == "success" ? 0 : 1;
+  };
+}
+
 Action addCompare(CLI::App& app, const CommonOptions&) {
   auto dirs = std::make_shared<std::vector<std::string>>();
   app.add_option("dirs", *dirs, "study output folders (each with summary.json)")->required();

@@ -245,43 +245,6 @@ std::string traceFileName(const Condition& c, int trial) {
   return name + "_trial" + std::to_string(trial) + ".csv";
 }
 
-class TraceBuffer {
- public:
-  TraceBuffer() {
-    out_ << "t,primitive,wrist_fx,wrist_fy,wrist_fz,strain_1,strain_2,strain_3,contact_1,contact_2,contact_3,"
-            "hand_vx,hand_vy,hand_vz,hand_wx,hand_wy,hand_wz,finger_q_1,finger_q_2,finger_q_3,"
-            "finger_target_1,finger_target_2,finger_target_3,reached_1,reached_2,reached_3,stuck_1,stuck_2,stuck_3,"
-            "broken_away_1,broken_away_2,broken_away_3,"
-            "palm_height,object_z\n";
-    out_ << std::setprecision(6);
-  }
-  void add(const TraceRow& r) {
-    out_ << r.t << ',' << r.primitive;
-    for (double v : r.wrist_force) out_ << ',' << v;
-    for (int v : r.strain) out_ << ',' << v;
-    for (int v : r.contact) out_ << ',' << v;
-    for (double v : r.hand_v) out_ << ',' << v;
-    for (double v : r.hand_w) out_ << ',' << v;
-    for (double v : r.finger_q) out_ << ',' << v;
-    for (double v : r.finger_target) out_ << ',' << v;
-    for (int v : r.finger_reached) out_ << ',' << v;
-    for (int v : r.finger_stuck) out_ << ',' << v;
-    for (int v : r.finger_broken_away) out_ << ',' << v;
-    out_ << ',' << r.palm_height << ',' << r.object_z << '\n';
-  }
-  void write(const std::string& path) const {
-    const std::string tmp = path + ".tmp";
-    {
-      std::ofstream f(tmp);
-      f << out_.str();
-    }
-    fs::rename(tmp, path);
-  }
-
- private:
-  std::ostringstream out_;
-};
-
 double median(std::vector<double> v) {
   if (v.empty()) return NAN;
   std::sort(v.begin(), v.end());
@@ -307,6 +270,40 @@ void writeFileAtomically(const std::string& path, const std::string& text) {
 }
 
 }  // namespace
+
+TraceCsv::TraceCsv() {
+  out_ << "t,primitive,wrist_fx,wrist_fy,wrist_fz,strain_1,strain_2,strain_3,contact_1,contact_2,contact_3,"
+          "hand_vx,hand_vy,hand_vz,hand_wx,hand_wy,hand_wz,finger_q_1,finger_q_2,finger_q_3,"
+          "finger_target_1,finger_target_2,finger_target_3,reached_1,reached_2,reached_3,stuck_1,stuck_2,stuck_3,"
+          "broken_away_1,broken_away_2,broken_away_3,"
+          "palm_height,object_z\n";
+  out_ << std::setprecision(6);
+}
+
+void TraceCsv::add(const TraceRow& r) {
+  out_ << r.t << ',' << r.primitive;
+  for (double v : r.wrist_force) out_ << ',' << v;
+  for (int v : r.strain) out_ << ',' << v;
+  for (int v : r.contact) out_ << ',' << v;
+  for (double v : r.hand_v) out_ << ',' << v;
+  for (double v : r.hand_w) out_ << ',' << v;
+  for (double v : r.finger_q) out_ << ',' << v;
+  for (double v : r.finger_target) out_ << ',' << v;
+  for (int v : r.finger_reached) out_ << ',' << v;
+  for (int v : r.finger_stuck) out_ << ',' << v;
+  for (int v : r.finger_broken_away) out_ << ',' << v;
+  out_ << ',' << r.palm_height << ',' << r.object_z << '\n';
+}
+
+void TraceCsv::write(const std::string& path) const {
+  const std::string tmp = path + ".tmp";
+  {
+    std::ofstream f(tmp);
+    if (!f) throw std::runtime_error("cannot write " + tmp);
+    f << out_.str();
+  }
+  fs::rename(tmp, path);
+}
 
 std::array<double, 2> wilsonInterval(int k, int n, double z) {
   if (n <= 0) return {0.0, 1.0};
@@ -532,7 +529,7 @@ StudyResult runStudy(const CompiledStudy& study, const StudyOptions& options) {
       if (k >= jobs.size()) return;
       const Job& job = jobs[k];
       const bool traced = options.trace_trials < 0 || job.trial < options.trace_trials;
-      TraceBuffer buffer;
+      TraceCsv buffer;
       TrialRecord rec;
       try {
         rec = runTrial(study, *job.condition, job.trial, traced ? TraceSink([&buffer](const TraceRow& r) { buffer.add(r); }) : TraceSink{});

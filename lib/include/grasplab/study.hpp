@@ -16,6 +16,7 @@
 #include <functional>
 #include <map>
 #include <optional>
+#include <sstream>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -47,7 +48,19 @@ struct ConditionSummary {
   int trials = 0;       // finished trials of the condition
   int successes = 0;
   double success_rate = 0.0;
-  std::array<double, 2> ci95{0.0, 1.0};           // Wilson score interval
+  std::array<double, 2> ci95{0.0, 1.0};           // Control-rate trace rows as CSV, the columns of traces/*.csv (experiments/README.md).
+class TraceCsv {
+ public:
+  TraceCsv();
+  void add(const TraceRow& row);
+  std::string text() const { return out_.str(); }
+  void write(const std::string& path) const;  // via a temporary file, then renamed
+
+ private:
+  std::ostringstream out_;
+};
+
+// Wilson score interval
   std::map<std::string, int> failures;            // outcome -> count (success not included)
   double peak_fingertip_force_median_n = 0.0;
   double peak_fingertip_force_max_n = 0.0;
@@ -86,6 +99,18 @@ StudySummary summarize(const CompiledStudy& study, const std::vector<TrialRecord
 std::string summaryJson(const StudySummary& summary);  // the summary.json document
 std::string summaryTable(const StudySummary& summary);  // the table printed on stdout
 std::string trialsCsv(const CompiledStudy& study, const std::vector<TrialRecord>& records);
+
+// Control-rate trace rows as CSV, the columns of traces/*.csv (experiments/README.md).
+class TraceCsv {
+ public:
+  TraceCsv();
+  void add(const TraceRow& row);
+  std::string text() const { return out_.str(); }
+  void write(const std::string& path) const;  // via a temporary file, then renamed
+
+ private:
+  std::ostringstream out_;
+};
 
 // Wilson score interval for k successes in n trials at z (1.96: 95%); [0, 1] for n = 0.
 std::array<double, 2> wilsonInterval(int k, int n, double z = 1.959963984540054);
