@@ -5,6 +5,7 @@
 #include <memory>
 #include <string>
 
+#include "grasplab/experiment.hpp"
 #include "grasplab/ground_truth.hpp"
 #include "grasplab/hand_kinematics.hpp"
 #include "grasplab/launch.hpp"
@@ -14,12 +15,6 @@
 #include "test_support.hpp"
 
 namespace grasplab::test {
-
-// Palm pointing straight down at about (0.56, 0, 0.24) m.
-inline const std::vector<double>& palmDownJoints() {
-  static const std::vector<double> q{0, 0.85, 0, 2.05, 0, 0.241593, 0};
-  return q;
-}
 
 struct TableScene {
   std::unique_ptr<World> world;
@@ -37,7 +32,9 @@ struct TableScene {
                             BodyOptions{"table", true, false});
     surface = supportSurfaceFrame(*table, 0);
     robot = &world->addBody(load("robots/wam7_bh280.urdf"), btTransform::getIdentity(), BodyOptions{"robot", true, true});
-    for (std::size_t k = 0; k < palmDownJoints().size(); ++k) robot->resetJointPosition("wam_j" + std::to_string(k + 1), palmDownJoints()[k]);
+    // Palm pointing straight down at about (0.56, 0, 0.24) m.
+    const std::vector<double>& q = wamPalmDownJoints();
+    for (std::size_t k = 0; k < q.size(); ++k) robot->resetJointPosition("wam_j" + std::to_string(k + 1), q[k]);
     if (!object_name.empty()) {
       auto model = load("objects/" + object_name + ".urdf");
       btTransform on_table = surface;

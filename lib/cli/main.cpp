@@ -31,43 +31,27 @@ int main(int argc, char** argv) {
                     "directories holding ROS-style packages for package:// URIs (also $GRASPLAB_PACKAGE_PATH)")
         ->delimiter(':');
   };
-  {
-    CLI::App* sub = app.add_subcommand("inspect", "describe a URDF: links, joints, masses, shapes");
-    add_common(sub);
-    actions[sub] = cli::addInspect(*sub, common);
-  }
-  {
-    CLI::App* sub = app.add_subcommand("smoke", "a short physics smoke run: every object dropped on the table");
-    add_common(sub);
-    actions[sub] = cli::addSmoke(*sub, common);
-  }
-  {
-    CLI::App* sub = app.add_subcommand("plugins", "list the primitive plugins and their parameters");
-    actions[sub] = cli::addPlugins(*sub, common);
-  }
-  {
-    CLI::App* sub = app.add_subcommand("validate", "check an experiment descriptor without running it");
-    add_common(sub);
-    actions[sub] = cli::addValidate(*sub, common);
-  }
-  {
-    CLI::App* sub = app.add_subcommand("run", "run a study headlessly: results.sqlite, summary.json, trials.csv");
-    add_common(sub);
-    actions[sub] = cli::addRun(*sub, common);
-  }
-  {
-    CLI::App* sub = app.add_subcommand("bench", "measure GraspLab against Bullet alone, trial speed, threads and memory");
-    add_common(sub);
-    actions[sub] = cli::addBench(*sub, common);
-  }
-  {
-    CLI::App* sub = app.add_subcommand("trial", "re-run one trial of a study (same seed, same result), optionally traced");
-    add_common(sub);
-    actions[sub] = cli::addTrial(*sub, common);
-  }
-  {
-    CLI::App* sub = app.add_subcommand("compare", "compare methods across study folders: rates, CIs, differences, Fisher's exact test");
-    actions[sub] = cli::addCompare(*sub, common);
+  // name, one line of help, whether it takes --assets/--package-path, the command's factory.
+  struct Subcommand {
+    const char* name;
+    const char* help;
+    bool uses_assets;
+    cli::Action (*add)(CLI::App&, const cli::CommonOptions&);
+  };
+  const Subcommand subcommands[] = {
+      {"inspect", "describe a URDF: links, joints, masses, shapes", true, cli::addInspect},
+      {"smoke", "a short physics smoke run: every object dropped on the table", true, cli::addSmoke},
+      {"plugins", "list the primitive plugins and their parameters", false, cli::addPlugins},
+      {"validate", "check an experiment descriptor without running it", true, cli::addValidate},
+      {"run", "run a study headlessly: results.sqlite, summary.json, trials.csv", true, cli::addRun},
+      {"bench", "measure GraspLab against Bullet alone, trial speed, threads and memory", true, cli::addBench},
+      {"trial", "re-run one trial of a study (same seed, same result), optionally traced", true, cli::addTrial},
+      {"compare", "compare methods across study folders: rates, CIs, differences, Fisher's exact test", false, cli::addCompare},
+  };
+  for (const Subcommand& c : subcommands) {
+    CLI::App* sub = app.add_subcommand(c.name, c.help);
+    if (c.uses_assets) add_common(sub);
+    actions[sub] = c.add(*sub, common);
   }
   try {
     app.parse(argc, argv);

@@ -5,8 +5,9 @@
 #include <fstream>
 #include <iomanip>
 #include <nlohmann/json.hpp>
-#include <set>
 #include <sstream>
+
+#include "text_table.hpp"
 
 namespace grasplab {
 
@@ -62,15 +63,10 @@ std::vector<ComparisonRow> compareMethods(const std::vector<ConditionSummary>& c
 }
 
 std::string comparisonTable(const std::vector<ComparisonRow>& rows) {
+  std::vector<const detail::FactorLevels*> lists;
+  for (const auto& r : rows) lists.push_back(&r.factors);
+  const std::vector<std::string> shown = detail::varyingFactors(lists);
   std::vector<std::vector<std::string>> table;
-  std::vector<std::string> shown;  // factors that vary between rows (at least the first)
-  if (!rows.empty())
-    for (std::size_t f = 0; f < rows.front().factors.size(); ++f) {
-      std::set<std::string> levels;
-      for (const auto& r : rows)
-        if (f < r.factors.size()) levels.insert(r.factors[f].second);
-      if (levels.size() > 1 || f == 0) shown.push_back(rows.front().factors[f].first);
-    }
   std::vector<std::string> header = shown;
   header.insert(header.end(), {"method", "trials", "success", "95% CI", "diff", "Fisher p", "failures"});
   table.push_back(header);
@@ -78,36 +74,18 @@ std::string comparisonTable(const std::vector<ComparisonRow>& rows) {
     for (std::size_t k = 0; k < r.methods.size(); ++k) {
       const MethodResult& m = r.methods[k];
       std::vector<std::string> row;
-      for (const auto& name : shown)
-        for (const auto& [f, level] : r.factors)
-          if (f == name) row.push_back(k == 0 ? level : "");
-      std::ostringstream rate, ci, diff, p, fails;
-      rate << std::fixed << std::setprecision(1) << 100.0 * m.success_rate << "%";
-      ci << std::fixed << std::setprecision(1) << "[" << 100.0 * m.ci95[0] << ", " << 100.0 * m.ci95[1] << "]";
+      for (const auto& name : shown) row.push_back(k == 0 ? detail::levelOf(r.factors, name) : "");  // once per group
+      std::ostringstream diff, p;
       if (k > 0) {
-        diff << std::showpos << std::fixed << std::setprecision(1) << 100.0 * m.difference << std::noshowpos;
+        diff << std::showpos << std::fixed << std::setprecision(1) << 100.0 * m.difference;
         p << std::setprecision(3) << m.fisher_p;
       }
-      for (const auto& [cls, count] : m.failures) fails << (fails.tellp() > 0 ? ", " : "") << cls << " " << count;
-      row.insert(row.end(), {m.method, std::to_string(m.trials), rate.str(), ci.str(), k > 0 ? diff.str() : "-",
-                             k > 0 ? p.str() : "-", fails.str().empty() ? "-" : fails.str()});
+      row.insert(row.end(), {m.method, std::to_string(m.trials), detail::percent(m.success_rate), detail::percentInterval(m.ci95),
+                             k > 0 ? diff.str() : "-", k > 0 ? p.str() : "-", detail::failureList(m.failures)});
       table.push_back(row);
     }
   }
-  std::vector<std::size_t> width(header.size(), 0);
-  for (const auto& r : table)
-    for (std::size_t i = 0; i < r.size(); ++i) width[i] = std::max(width[i], r[i].size());
-  std::ostringstream s;
-  for (std::size_t k = 0; k < table.size(); ++k) {
-    for (std::size_t i = 0; i < table[k].size(); ++i) s << std::left << std::setw(static_cast<int>(width[i]) + 2) << table[k][i];
-    s << "\n";
-    if (k == 0) {
-      std::size_t total = 0;
-      for (std::size_t w : width) total += w + 2;
-      s << std::string(total, '-') << "\n";
-    }
-  }
-  return s.str();
+  return detail::alignedTable(table);
 }
 
 StudySummary loadSummaryJson(const std::string& path) {

@@ -67,22 +67,30 @@ class TableReader {
     return true;
   }
 
-  // An angle given as KEY_rad or KEY_deg (not both), stored in rad; bounds in rad.
-  bool angle(const std::string& stem, double& out_rad, double lo_rad = -kInf, double hi_rad = kInf) {
-    const bool has_rad = table_.contains(stem + "_rad"), has_deg = table_.contains(stem + "_deg");
+  // Which spelling of an angle key the table uses: STEM_deg (scale kDeg) or STEM_rad (1). Both
+  // are claimed; giving both is an error (returns false).
+  bool angleKey(const std::string& stem, std::string& key, double& scale) {
     known_.insert(stem + "_rad");
     known_.insert(stem + "_deg");
-    if (has_rad && has_deg) {
+    const bool has_deg = table_.contains(stem + "_deg");
+    if (has_deg && table_.contains(stem + "_rad")) {
       error(*table_.get(stem + "_deg"), stem + "_deg", "give " + stem + "_rad or " + stem + "_deg, not both");
       return false;
     }
-    if (has_deg) {
-      double d = 0.0;
-      if (!real(stem + "_deg", d, lo_rad / kDeg, hi_rad / kDeg, "deg")) return false;
-      out_rad = d * kDeg;
-      return true;
-    }
-    return has_rad && real(stem + "_rad", out_rad, lo_rad, hi_rad, "rad");
+    key = stem + (has_deg ? "_deg" : "_rad");
+    scale = has_deg ? kDeg : 1.0;
+    return true;
+  }
+
+  // An angle given as KEY_rad or KEY_deg (not both), stored in rad; bounds in rad.
+  bool angle(const std::string& stem, double& out_rad, double lo_rad = -kInf, double hi_rad = kInf) {
+    std::string key;
+    double scale = 1.0;
+    if (!angleKey(stem, key, scale)) return false;
+    double v = 0.0;
+    if (!real(key, v, lo_rad / scale, hi_rad / scale, scale == 1.0 ? "rad" : "deg")) return false;
+    out_rad = v * scale;
+    return true;
   }
 
   bool integer(const std::string& key, std::int64_t& out, std::int64_t lo, std::int64_t hi) {
@@ -167,15 +175,9 @@ class TableReader {
   }
   // An angle pair [lo, hi] given as KEY_rad or KEY_deg.
   bool angleRange(const std::string& stem, std::array<double, 2>& out, double bound_rad) {
-    const bool has_deg = table_.contains(stem + "_deg");
-    known_.insert(stem + "_rad");
-    known_.insert(stem + "_deg");
-    if (has_deg && table_.contains(stem + "_rad")) {
-      error(*table_.get(stem + "_deg"), stem + "_deg", "give " + stem + "_rad or " + stem + "_deg, not both");
-      return false;
-    }
-    const std::string key = stem + (has_deg ? "_deg" : "_rad");
-    const double scale = has_deg ? kDeg : 1.0;
+    std::string key;
+    double scale = 1.0;
+    if (!angleKey(stem, key, scale)) return false;
     std::array<double, 2> v{};
     if (!reals(key, v, -bound_rad / scale, bound_rad / scale)) return false;
     if (v[0] > v[1]) {

@@ -18,6 +18,7 @@
 #include <thread>
 
 #include "grasplab/version.hpp"
+#include "text_table.hpp"
 
 namespace grasplab {
 namespace {
@@ -295,15 +296,7 @@ void TraceCsv::add(const TraceRow& r) {
   out_ << ',' << r.palm_height << ',' << r.object_z << '\n';
 }
 
-void TraceCsv::write(const std::string& path) const {
-  const std::string tmp = path + ".tmp";
-  {
-    std::ofstream f(tmp);
-    if (!f) throw std::runtime_error("cannot write " + tmp);
-    f << out_.str();
-  }
-  fs::rename(tmp, path);
-}
+void TraceCsv::write(const std::string& path) const { writeFileAtomically(path, out_.str()); }
 
 std::array<double, 2> wilsonInterval(int k, int n, double z) {
   if (n <= 0) return {0.0, 1.0};
@@ -369,48 +362,24 @@ std::string summaryJson(const StudySummary& summary) {
 }
 
 std::string summaryTable(const StudySummary& summary) {
-  // Only the factors that vary get a column.
-  std::vector<std::string> shown;
-  if (!summary.conditions.empty()) {
-    for (std::size_t f = 0; f < summary.conditions.front().condition.factors.size(); ++f) {
-      std::set<std::string> levels;
-      for (const auto& c : summary.conditions) levels.insert(c.condition.factors[f].second);
-      if (levels.size() > 1 || f == 0) shown.push_back(summary.conditions.front().condition.factors[f].first);
-    }
-  }
-  std::ostringstream s;
+  std::vector<const detail::FactorLevels*> lists;
+  for (const auto& c : summary.conditions) lists.push_back(&c.condition.factors);
+  const std::vector<std::string> shown = detail::varyingFactors(lists);  // only factors that vary
   std::vector<std::vector<std::string>> rows;
   std::vector<std::string> header = shown;
   header.insert(header.end(), {"trials", "success", "95% CI", "peak tip force (median/max N)", "failures"});
   rows.push_back(header);
   for (const auto& c : summary.conditions) {
     std::vector<std::string> row;
-    for (const auto& name : shown)
-      for (const auto& [k, v] : c.condition.factors)
-        if (k == name) row.push_back(v);
-    std::ostringstream rate, ci, force, fails;
-    rate << std::fixed << std::setprecision(1) << 100.0 * c.success_rate << "%";
-    ci << std::fixed << std::setprecision(1) << "[" << 100.0 * c.ci95[0] << ", " << 100.0 * c.ci95[1] << "]";
+    for (const auto& name : shown) row.push_back(detail::levelOf(c.condition.factors, name));
+    std::ostringstream force;
     if (c.trials > 0) force << std::fixed << std::setprecision(1) << c.peak_fingertip_force_median_n << " / " << c.peak_fingertip_force_max_n;
     else force << "-";
-    for (const auto& [k, v] : c.failures) fails << (fails.tellp() > 0 ? ", " : "") << k << " " << v;
     row.push_back(std::to_string(c.trials) + (c.trials < c.condition.trials ? "/" + std::to_string(c.condition.trials) : ""));
-    row.insert(row.end(), {rate.str(), ci.str(), force.str(), fails.str().empty() ? "-" : fails.str()});
+    row.insert(row.end(), {detail::percent(c.success_rate), detail::percentInterval(c.ci95), force.str(), detail::failureList(c.failures)});
     rows.push_back(row);
   }
-  std::vector<std::size_t> width(header.size(), 0);
-  for (const auto& r : rows)
-    for (std::size_t i = 0; i < r.size(); ++i) width[i] = std::max(width[i], r[i].size());
-  for (std::size_t k = 0; k < rows.size(); ++k) {
-    for (std::size_t i = 0; i < rows[k].size(); ++i) s << std::left << std::setw(static_cast<int>(width[i]) + 2) << rows[k][i];
-    s << "\n";
-    if (k == 0) {
-      std::size_t total = 0;
-      for (std::size_t w : width) total += w + 2;
-      s << std::string(total, '-') << "\n";
-    }
-  }
-  return s.str();
+  return detail::alignedTable(rows);
 }
 
 std::string trialsCsv(const CompiledStudy& study, const std::vector<TrialRecord>& records) {

@@ -167,7 +167,6 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
   DiagnosticList problems;
   CompiledStudy out;
   out.spec = spec;
-  const SourceLocation nowhere = specLocation(spec, SourceLocation{}, "");
   auto at = [&](const std::string& element) { return specLocation(spec, SourceLocation{}, element); };
 
   // Names and counts.
@@ -251,10 +250,6 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
                                 std::to_string(model->natural_poses.size()) + " (<grasplab><natural_pose>)");
     if (o.trials < 0 || o.trials > 1000000) problems.add(where, "trials must be in [1, 1000000]");
   }
-  if (!spec.launch.arm_start_rad.empty() && out.robot) {
-    // Checked against the rig when the first trial builds it; here only a plausibility bound.
-    if (spec.launch.arm_start_rad.size() > 64) problems.add(at("launch.arm_start_rad"), "too many joints");
-  }
 
   // Plugins and their parameters.
   std::vector<std::string> plugin_names;
@@ -282,7 +277,6 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
     }
     out.methods.push_back(std::move(steps));
   }
-  (void)nowhere;
   problems.throwIfAny();
   return out;
 }
