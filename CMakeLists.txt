@@ -37,6 +37,7 @@ pkg_check_modules(ASSIMP REQUIRED IMPORTED_TARGET assimp)
 pkg_check_modules(KDL REQUIRED IMPORTED_TARGET orocos-kdl)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 pkg_check_modules(QHULL REQUIRED IMPORTED_TARGET qhull_r)      # reentrant libqhull_r
+pkg_check_modules(FCL REQUIRED IMPORTED_TARGET fcl)            # geometric planner baseline
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)

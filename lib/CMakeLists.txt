@@ -19,6 +19,7 @@ add_library(grasplab SHARED
   src/scene.cpp
   src/comparison.cpp
   src/experiment_toml.cpp
+  src/grasp_planner.cpp
   src/grasp_quality.cpp
   src/launch.cpp
   src/sha256.cpp
@@ -41,7 +42,7 @@ target_compile_definitions(grasplab PRIVATE
   GRASPLAB_INSTALL_PLUGIN_DIR="${CMAKE_INSTALL_PREFIX}/${CMAKE_INSTALL_LIBDIR}/grasplab/plugins")
 target_link_libraries(grasplab
   PUBLIC PkgConfig::BULLET Eigen3::Eigen ${CMAKE_DL_LIBS}
-  PRIVATE PkgConfig::URDFDOM PkgConfig::TINYXML2 PkgConfig::ASSIMP PkgConfig::KDL PkgConfig::SQLITE3 PkgConfig::QHULL tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads)
+  PRIVATE PkgConfig::URDFDOM PkgConfig::TINYXML2 PkgConfig::ASSIMP PkgConfig::KDL PkgConfig::SQLITE3 PkgConfig::QHULL PkgConfig::FCL tomlplusplus::tomlplusplus nlohmann_json::nlohmann_json Threads::Threads)
 set_target_properties(grasplab PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}.${PROJECT_VERSION_MINOR})
 
 add_executable(grasplab_cli cli/main.cpp cli/inspect.cpp cli/smoke.cpp cli/plugins.cpp cli/study.cpp cli/bench.cpp)

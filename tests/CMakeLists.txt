@@ -65,6 +65,11 @@ grasplab_test(test_grasp physics test_grasp.cpp)
 target_compile_definitions(test_grasp PRIVATE GRASPLAB_BUILT_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
 add_dependencies(test_grasp compliant_landing compliant_grasp lift_transport compliant_release)
 
+# The geometric planner baseline: planner geometry (no physics) and its execution (physics).
+grasplab_test(test_planner physics test_planner.cpp)
+target_compile_definitions(test_planner PRIVATE GRASPLAB_BUILT_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins")
+add_dependencies(test_planner geometric_grasp lift_transport position_release)
+
 grasplab_test(test_study study test_study.cpp)
 target_compile_definitions(test_study PRIVATE GRASPLAB_BUILT_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins"
                            GRASPLAB_TEST_PLUGIN_DIR="${GRASPLAB_TEST_PLUGIN_DIR}")

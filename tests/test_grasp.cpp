@@ -100,6 +100,7 @@ TEST(CompliantRelease, PutsTheObjectBackOnTheTableLyingAsItLayWithoutOverload) {
   // go (README, "Where GraspLab falls short"). Recorded, and bounded so that it cannot get worse
   // unnoticed.
   RecordProperty("placement_error_mm", std::to_string(moved * 1e3));
+  std::printf("placement error %.1f mm\n", moved * 1e3);
   EXPECT_LT(moved, 0.06) << "put down " << moved * 1e3 << " mm from where it was carried";
   EXPECT_NEAR(placed.z(), com.z(), 0.005) << "resting on the table again";
   const btVector3 axis1 = scene.object->rootPose().getBasis() * btVector3(1, 0, 0);

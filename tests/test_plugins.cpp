@@ -31,7 +31,7 @@ TEST(PluginRegistry, RefusesWrongAbiVersionAndWrongSizeNamingLibraryAndVersions)
   bool abi = false, size = false;
   for (const std::string& r : registry.refused()) {
     if (r.find("grasplab_broken_wrong_abi.so") != std::string::npos && r.find("version 99") != std::string::npos &&
-        r.find("version 1") != std::string::npos)
+        r.find("version " + std::to_string(GRASPLAB_PLUGIN_ABI_VERSION)) != std::string::npos)
       abi = true;
     if (r.find("grasplab_broken_wrong_size.so") != std::string::npos && r.find("sizes") != std::string::npos) size = true;
   }

@@ -3,6 +3,7 @@
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -79,6 +80,76 @@ void RobotSession::setPreshape(const HandPreshape& preshape) {
 
 double RobotSession::time() const { return world_.time(); }
 
+namespace {
+
+void copyReason(grasplab_grasp_plan& plan, const std::string& text) {
+  const std::size_t n = std::min(text.size(), sizeof plan.reason - 1);
+  std::copy(text.begin(), text.begin() + static_cast<std::ptrdiff_t>(n), plan.reason);
+  plan.reason[n] = '\0';
+}
+
+// The C entry of the planning service: request -> GraspPlannerParams -> plan.
+int planGraspEntry(void* context, const grasplab_grasp_request* request, grasplab_grasp_plan* plan) {
+  if (!plan) return 1;
+  *plan = grasplab_grasp_plan{};
+  plan->struct_size = sizeof *plan;
+  if (!request || request->struct_size != sizeof *request) {
+    copyReason(*plan, "request struct size mismatch");
+    return 1;
+  }
+  try {
+    const auto& service = *static_cast<const RobotSession::GraspPlanningService*>(context);
+    GraspPlannerParams p;
+    p.samples = static_cast<int>(std::min<uint32_t>(request->samples, 100000));
+    p.table_margin_m = request->table_margin_m;
+    p.friction = request->friction;
+    p.min_quality = request->min_quality;
+    p.max_tilt_rad = request->max_tilt_rad;
+    p.max_roll_rad = request->max_roll_rad;
+    p.max_spread_rad = request->max_spread_rad;
+    p.axial_range_m = request->axial_range_m;
+    p.standoff_max_m = request->standoff_max_m;
+    p.open_inner_min_rad = request->open_inner_min_rad;
+    p.open_inner_max_rad = request->open_inner_max_rad;
+    p.approach_distance_m = request->approach_distance_m;
+    p.approach_clearance_m = request->approach_clearance_m;
+    const GraspPlanResult r = service(p);
+    plan->found = r.found ? 1 : 0;
+    copyReason(*plan, r.reason);
+    const PlannedGrasp& g = r.best;
+    for (int k = 0; k < 3; ++k) plan->palm_position_m[k] = g.palm_world.getOrigin()[k];
+    const btQuaternion o = g.palm_world.getRotation();
+    plan->palm_orientation_xyzw[0] = o.x(), plan->palm_orientation_xyzw[1] = o.y();
+    plan->palm_orientation_xyzw[2] = o.z(), plan->palm_orientation_xyzw[3] = o.w();
+    plan->spread_rad = g.spread_rad;
+    plan->open_inner_rad = g.open_inner_rad;
+    for (int f = 0; f < GRASPLAB_FINGERS; ++f) {
+      plan->finger_inner_rad[f] = g.inner_rad[static_cast<std::size_t>(f)];
+      plan->finger_outer_rad[f] = g.outer_rad[static_cast<std::size_t>(f)];
+    }
+    plan->quality = g.quality;
+    plan->table_clearance_m = g.table_clearance_m;
+    plan->candidates = static_cast<uint32_t>(r.candidates);
+    plan->near_table = static_cast<uint32_t>(r.near_table);
+    plan->hits_object = static_cast<uint32_t>(r.hits_object);
+    plan->low_quality = static_cast<uint32_t>(r.low_quality);
+    return 0;
+  } catch (const std::exception& e) {
+    copyReason(*plan, e.what());
+  }
+  return 1;
+}
+
+}  // namespace
+
+void RobotSession::setGraspPlanner(GraspPlanningService planner) {
+  planner_ = std::move(planner);
+  services_ = grasplab_host_services{};
+  services_.struct_size = sizeof services_;
+  services_.context = &planner_;
+  services_.plan_grasp = &planGraspEntry;
+}
+
 grasplab_sensor_frame RobotSession::sense(double primitive_time_s) {
   grasplab_sensor_frame f{};
   f.struct_size = sizeof f;
@@ -111,6 +182,7 @@ grasplab_sensor_frame RobotSession::sense(double primitive_time_s) {
   put(f.object_orientation_xyzw, perception_.object_pose.getRotation());
   put(f.surface_point_m, perception_.surface_point);
   put(f.surface_normal, perception_.surface_normal);
+  f.services = planner_ ? &services_ : nullptr;
   if (params_.grant_ground_truth) {
     f.has_ground_truth = 1;
     if (object_) {
@@ -172,7 +244,10 @@ PrimitiveOutcome runPrimitive(RobotSession& session, PrimitiveInstance& primitiv
   PrimitiveOutcome out;
   out.primitive = primitive.description().name;
   const double dt = session.params().control_period_s;
+  // Host services go only to plugins that declared them.
+  const bool offer_services = (primitive.description().sensor_channels & GRASPLAB_SENSE_GRASP_PLANNER) != 0;
   grasplab_sensor_frame frame = session.sense(0.0);
+  if (!offer_services) frame.services = nullptr;
   std::string error;
   if (!primitive.start(frame, error)) {
     out.code = GRASPLAB_PLUGIN_ERROR;
@@ -208,6 +283,7 @@ PrimitiveOutcome runPrimitive(RobotSession& session, PrimitiveInstance& primitiv
       break;
     }
     frame = session.sense(t);
+    if (!offer_services) frame.services = nullptr;
   }
   out.duration_s = t;
   return out;

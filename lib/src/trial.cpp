@@ -277,6 +277,20 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
     }
     out.methods.push_back(std::move(steps));
   }
+  bool needs_planner = false;
+  for (const auto& method : out.methods)
+    for (const CompiledStudy::Step& step : method)
+      needs_planner = needs_planner || (step.plugin->description().sensor_channels & GRASPLAB_SENSE_GRASP_PLANNER) != 0;
+  if (needs_planner && out.robot)
+    for (std::size_t k = 0; k < out.objects.size(); ++k) {
+      if (!out.objects[k]) continue;
+      try {
+        out.planners.push_back(std::make_shared<const GeometricGraspPlanner>(*out.robot, *out.objects[k]));
+      } catch (const std::invalid_argument& e) {
+        problems.add(at("scene.robot"), std::string("the grasp planner cannot use the robot: ") + e.what());
+        break;
+      }
+    }
   problems.throwIfAny();
   return out;
 }
@@ -415,6 +429,13 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
   perception.surface_point = surface.getOrigin() + normal * dheight;
   perception.surface_normal = normal;
   session.setPerception(perception);
+  if (static_cast<std::size_t>(condition.object) < study.planners.size()) {
+    // The planner sees the perceived scene only.
+    std::shared_ptr<const GeometricGraspPlanner> planner = study.planners[static_cast<std::size_t>(condition.object)];
+    session.setGraspPlanner([planner, perception](const GraspPlannerParams& p) {
+      return planner->plan(perception.object_pose, perception.surface_point, perception.surface_normal, p);
+    });
+  }
   session.setPreshape(HandPreshape{preshape.spread_rad, preshape.inner_rad});
 
   // --- Launch: above the perceived grasp frame, fingertip plane parallel to the perceived table.
@@ -507,7 +528,8 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
         row.finger_broken_away[i] = f.finger_broken_away[i];
       }
       row.palm_height = (session.truePalmPose().getOrigin() - surface.getOrigin()).dot(normal);
-      row.object_z = comOf().z();
+      const btVector3 com = comOf();
+      row.object_x = com.x(), row.object_y = com.y(), row.object_z = com.z();
       trace(row);
     });
     rec.durations_s.emplace_back(name, o.duration_s);

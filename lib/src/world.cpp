@@ -4,12 +4,14 @@
 
 #include <BulletCollision/BroadphaseCollision/btDbvtBroadphase.h>
 #include <BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
+#include <BulletCollision/CollisionDispatch/btConvexConvexAlgorithm.h>
 #include <BulletCollision/CollisionDispatch/btDefaultCollisionConfiguration.h>
 #include <BulletCollision/CollisionShapes/btBoxShape.h>
 #include <BulletCollision/CollisionShapes/btCompoundShape.h>
 #include <BulletCollision/CollisionShapes/btConvexHullShape.h>
 #include <BulletCollision/CollisionShapes/btCylinderShape.h>
 #include <BulletCollision/CollisionShapes/btSphereShape.h>
+#include <BulletCollision/NarrowPhaseCollision/btGjkEpaPenetrationDepthSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
@@ -122,6 +124,9 @@ btVector3 toVector(const std::array<double, 3>& a) { return btVector3(a[0], a[1]
 
 struct World::Impl {
   std::unique_ptr<btDefaultCollisionConfiguration> configuration;
+  // The cylinder-box pair's own contact algorithm (see PhysicsSettings::cylinder_box_multipoint_min_points).
+  std::unique_ptr<btGjkEpaPenetrationDepthSolver> cylinder_box_depth;
+  std::unique_ptr<btConvexConvexAlgorithm::CreateFunc> cylinder_box;
   std::unique_ptr<btCollisionDispatcher> dispatcher;
   std::unique_ptr<btDbvtBroadphase> broadphase;
   std::unique_ptr<btMultiBodyConstraintSolver> solver;
@@ -192,6 +197,12 @@ World::World(const PhysicsSettings& settings, const MaterialTable& materials)
   w.configuration->setPlaneConvexMultipointIterations(settings.convex_multipoint_iterations,
                                                       settings.convex_multipoint_min_points);
   w.dispatcher = std::make_unique<btCollisionDispatcher>(w.configuration.get());
+  w.cylinder_box_depth = std::make_unique<btGjkEpaPenetrationDepthSolver>();
+  w.cylinder_box = std::make_unique<btConvexConvexAlgorithm::CreateFunc>(w.cylinder_box_depth.get());
+  w.cylinder_box->m_numPerturbationIterations = settings.convex_multipoint_iterations;
+  w.cylinder_box->m_minimumPointsPerturbationThreshold = settings.cylinder_box_multipoint_min_points;
+  w.dispatcher->registerCollisionCreateFunc(CYLINDER_SHAPE_PROXYTYPE, BOX_SHAPE_PROXYTYPE, w.cylinder_box.get());
+  w.dispatcher->registerCollisionCreateFunc(BOX_SHAPE_PROXYTYPE, CYLINDER_SHAPE_PROXYTYPE, w.cylinder_box.get());
   w.broadphase = std::make_unique<btDbvtBroadphase>();
   w.solver = std::make_unique<btMultiBodyConstraintSolver>();
   w.world = std::make_unique<ContactMaterialWorld>(w.dispatcher.get(), w.broadphase.get(), w.solver.get(),

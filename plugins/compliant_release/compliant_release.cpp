@@ -27,7 +27,7 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
         real("descend_speed_mps", 0.02, 0.001, 0.2, "m/s", "palm-normal speed while looking for the surface"),
         real("max_comply_speed_mps", 0.005, 0.0, 0.2, "m/s", "limit on the compliant velocity while the fingers open"),
         real("open_deadband_n", 8.0, 0.0, 30.0, "N", "while opening, F - F_r within this moves nothing (the object's weight passing to the surface)"),
-        real("contact_force_n", 1.5, 0.1, 30.0, "N", "push along the palm normal that signals the surface"),
+        real("contact_force_n", 3.0, 0.1, 30.0, "N", "push along the palm normal that signals the surface (1.5 N fired on the carried load swinging, opening the hand in the air)"),
         real("max_descent_m", 0.25, 0.01, 1.0, "m", "release_failed when no surface within this"),
         real("open_inner_rad", 0.8, 0.0, 2.4, "rad", "inner-joint angle the fingers open to"),
         real("waypoint_step_rad", 0.02, 0.005, 1.0, "rad", "spacing of the opening waypoints"),

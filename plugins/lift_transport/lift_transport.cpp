@@ -31,7 +31,9 @@ class LiftTransport final : public grasplab::plugin::Primitive {
         real("clearance_m", 0.02, 0.0, 0.5, "m", "rise after which the grasp's strains are recorded as the held reference"),
         real("drop_threshold_counts", 400, 1, 4000, "counts", "a finger lost its squeeze when its strain moves this far from the held reference"),
         real("drop_force_n", 1.0, 0.01, 100.0, "N",
-             "a fall of the carried load (along gravity) by this much is a drop (static readings wander by up to about 0.6 N)"),
+             "a fall of the carried load (along gravity) by this much, and by more than half the object's weighed load, is a drop (static readings wander by up to about 0.6 N)"),
+        real("drop_confirm_s", 0.2, 0.0, 5.0, "s",
+             "the load must stay lighter by drop_force_n this long (an object swinging in the hand lightens the reading for a moment)"),
         real("timeout_s", 20.0, 0.1, 300.0, "s", "fails with timeout after this long"),
     };
     i.sensor_channels = GRASPLAB_SENSE_WRIST_FT | GRASPLAB_SENSE_STRAIN | GRASPLAB_SENSE_JOINTS | GRASPLAB_SENSE_HAND_POSE;
@@ -47,6 +49,7 @@ class LiftTransport final : public grasplab::plugin::Primitive {
     clearance_ = p.get("clearance_m");
     drop_threshold_ = p.get("drop_threshold_counts");
     drop_force_ = p.get("drop_force_n");
+    drop_confirm_ = p.get("drop_confirm_s");
     timeout_ = p.get("timeout_s");
   }
 
@@ -57,6 +60,8 @@ class LiftTransport final : public grasplab::plugin::Primitive {
     has_held_ = false;
     weigh_since_ = -1.0;
     filtered_load_ = (frame.palmPose().linear() * frame.wristForcePalm()).z();
+    start_load_ = filtered_load_;
+    lighter_since_ = -1.0;
   }
 
   grasplab::plugin::Status update(const grasplab::plugin::SensorFrame& frame, double, grasplab::plugin::Command& command) override {
@@ -97,7 +102,15 @@ class LiftTransport final : public grasplab::plugin::Primitive {
     // The arm holds the load up: a lost object lowers the upward force by its weight. Judged
     // while still (moving, the hand's own inertia swamps light objects).
     const bool holding = at_goal_since_ >= 0 && frame.time() - at_goal_since_ > 0.2;
-    const bool lighter = holding && held_load_ - filtered_load_ > drop_force_;
+    // Lighter by drop_force_n and by more than half the weighed object (held load less the
+    // hand's own, read at the start while the object still rested on the table).
+    const double object_load = held_load_ - start_load_;
+    if (holding && held_load_ - filtered_load_ > std::max(drop_force_, 0.5 * object_load)) {
+      if (lighter_since_ < 0) lighter_since_ = frame.time();
+    } else {
+      lighter_since_ = -1.0;
+    }
+    const bool lighter = lighter_since_ >= 0 && frame.time() - lighter_since_ >= drop_confirm_;
     const int signal = lighter ? 1 : released == 3 ? 2 : (closed == 3 && frame.time() > 0.2) ? 3 : 0;
     if (signal != 0)  // drop_signal: 1 lighter load, 2 squeeze lost, 3 closed on nothing
       return grasplab::plugin::Status::failed("dropped")
@@ -115,7 +128,7 @@ class LiftTransport final : public grasplab::plugin::Primitive {
  private:
   double lift_ = 0.15, speed_ = 0.06, hold_ = 0.5, timeout_ = 20, at_goal_since_ = -1, clearance_ = 0.02, drop_threshold_ = 100;
   bool has_held_ = false;
-  double drop_force_ = 1.0, held_load_ = 0, filtered_load_ = 0, weigh_since_ = -1;
+  double drop_force_ = 1.0, drop_confirm_ = 0.2, start_load_ = 0, lighter_since_ = -1, held_load_ = 0, filtered_load_ = 0, weigh_since_ = -1;
   std::array<int, 3> held_{};
   Vec3 offset_ = Vec3::Zero(), start_ = Vec3::Zero(), goal_ = Vec3::Zero();
 };

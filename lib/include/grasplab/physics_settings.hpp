@@ -24,6 +24,12 @@ struct PhysicsSettings {
   double collision_margin_m = 0.001;         // m; shapes are shrunk by it so outer sizes hold
   int convex_multipoint_iterations = 3;      // perturbation iterations for multi-point contact
   int convex_multipoint_min_points = 3;      // (box and cylinder faces get several points)
+  // The same threshold for an implicit cylinder against a box (an object lying on a table top).
+  // Perturbing a resting cylinder's contact for more points drives it to roll by itself (Bullet
+  // 3.24: a Maglite turned 0.3 rad on the table rolled 0.27 m in 3 s with 3; with 2, one of 72
+  // pose/yaw cases still rolled). With 1 the pair is perturbed only while it has no point yet
+  // (a first touch), and none of 72 cases moves.
+  int cylinder_box_multipoint_min_points = 1;
 
   // --- Bodies
   double linear_damping = 0.0;               // 1/s; btMultiBody default 0.04 replaced on purpose

@@ -1,4 +1,4 @@
-/* GraspLab primitive plugin ABI, version 1: the C boundary between the host and a plugin shared
+/* GraspLab primitive plugin ABI, version 2: the C boundary between the host and a plugin shared
  * library. A plugin exports `grasplab_plugin_entry`, which returns a grasplab_plugin_api whose
  * abi_version and struct_size the host checks before using anything else. Plugins written in C++
  * use primitive.hpp instead of this header directly.
@@ -16,7 +16,7 @@
 extern "C" {
 #endif
 
-#define GRASPLAB_PLUGIN_ABI_VERSION 1u
+#define GRASPLAB_PLUGIN_ABI_VERSION 2u   /* 2: host services (the grasp planner) in the frame */
 #define GRASPLAB_FINGERS 3
 #define GRASPLAB_MAX_ARM_JOINTS 8
 #define GRASPLAB_MAX_METRICS 16
@@ -29,8 +29,55 @@ enum grasplab_sensor_channel {
   GRASPLAB_SENSE_JOINTS = 1u << 2,         /* arm and finger encoders, finger flags */
   GRASPLAB_SENSE_HAND_POSE = 1u << 3,      /* palm pose and fingertips from forward kinematics */
   GRASPLAB_SENSE_PERCEPTION = 1u << 4,     /* perceived object and support surface */
-  GRASPLAB_SENSE_GROUND_TRUTH = 1u << 5    /* only when an experiment grants it */
+  GRASPLAB_SENSE_GROUND_TRUTH = 1u << 5,   /* only when an experiment grants it */
+  GRASPLAB_SENSE_GRASP_PLANNER = 1u << 6   /* the host's geometric grasp planner on the perceived scene */
 };
+
+/* A request to the host's geometric grasp planner (see grasp_planner.hpp for the meaning of each
+ * field; angles in rad, lengths in m). It plans on the perceived object's model and the perceived
+ * table, never on the true scene. */
+typedef struct grasplab_grasp_request {
+  uint32_t struct_size;
+  uint32_t samples;                 /* candidate hand poses */
+  double table_margin_m;            /* clearance every hand link keeps from the table */
+  double friction;                  /* Coulomb mu assumed by the epsilon quality */
+  double min_quality;               /* epsilon at or below this is rejected */
+  double max_tilt_rad;              /* approach within this of straight down the table normal */
+  double max_roll_rad;              /* palm x within +-this of the object's x */
+  double max_spread_rad;            /* spread sampled in [0, this] */
+  double axial_range_m;             /* grasp centre within +-this along the object's x from its grasp site */
+  double standoff_max_m;            /* back-off after approaching until contact, sampled in [0, this] */
+  double open_inner_min_rad;        /* open hand's inner-joint angle, sampled in [min, max] */
+  double open_inner_max_rad;
+  double approach_distance_m;       /* straight approach from the pre-grasp checked free */
+  double approach_clearance_m;      /* the open hand stays this far from the object on its approach */
+} grasplab_grasp_request;
+
+typedef struct grasplab_grasp_plan {
+  uint32_t struct_size;
+  int32_t found;                    /* 1: a grasp; 0: none (reason says why) */
+  char reason[256];
+  double palm_position_m[3];        /* planned palm frame in world (the frame of palm_position_m) */
+  double palm_orientation_xyzw[4];  /* its z axis is the approach direction */
+  double spread_rad;
+  double open_inner_rad;            /* the open hand's inner-joint angle on the approach */
+  double finger_inner_rad[GRASPLAB_FINGERS];  /* at first contact (kinematic closing) */
+  double finger_outer_rad[GRASPLAB_FINGERS];
+  double quality;                   /* Ferrari-Canny epsilon */
+  double table_clearance_m;         /* smallest hand-table clearance of the plan */
+  uint32_t candidates, near_table, hits_object, low_quality;  /* how the candidates fared */
+} grasplab_grasp_plan;
+
+/* What the host offers a plugin besides measurements. Valid only during the call that received
+ * it; a member is NULL when the host does not offer it (or the plugin did not declare its
+ * channel). */
+typedef struct grasplab_host_services {
+  uint32_t struct_size;
+  void* context;
+  /* Returns 0 when the planner ran (plan->found says whether it found a grasp); otherwise an
+   * error, with the text in plan->reason. */
+  int (*plan_grasp)(void* context, const grasplab_grasp_request* request, grasplab_grasp_plan* plan);
+} grasplab_host_services;
 
 /* Command channels a plugin may use (bit mask; also the flags of grasplab_command). */
 enum grasplab_command_channel {
@@ -67,6 +114,7 @@ typedef struct grasplab_sensor_frame {
   double true_object_position_m[3];
   double true_object_orientation_xyzw[4];
   double true_finger_force_n[GRASPLAB_FINGERS];
+  const grasplab_host_services* services;       /* NULL when the host offers none */
 } grasplab_sensor_frame;
 
 typedef struct grasplab_command {

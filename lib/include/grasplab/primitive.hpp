@@ -56,6 +56,20 @@ class SensorFrame {
   }
   Vec3 surfacePoint() const { return vec3(raw_.surface_point_m); }    // perceived, world
   Vec3 surfaceNormal() const { return vec3(raw_.surface_normal); }
+  // The host's geometric grasp planner (declare GRASPLAB_SENSE_GRASP_PLANNER to get it). It plans
+  // on the perceived object model and table; the plan is in the world frame. Throws
+  // std::runtime_error when the host offers no planner or the planner failed to run (a plan that
+  // found nothing is returned with found == 0 and its reason).
+  bool hasGraspPlanner() const { return raw_.services != nullptr && raw_.services->plan_grasp != nullptr; }
+  grasplab_grasp_plan planGrasp(grasplab_grasp_request request) const {
+    if (!hasGraspPlanner()) throw std::runtime_error("the host offers no grasp planner (declare GRASPLAB_SENSE_GRASP_PLANNER)");
+    request.struct_size = sizeof request;
+    grasplab_grasp_plan plan{};
+    plan.struct_size = sizeof plan;
+    if (raw_.services->plan_grasp(raw_.services->context, &request, &plan) != 0)
+      throw std::runtime_error(std::string("grasp planner: ") + plan.reason);
+    return plan;
+  }
 
  private:
   const grasplab_sensor_frame& raw_;

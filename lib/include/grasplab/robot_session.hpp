@@ -11,6 +11,7 @@
 
 #include "grasplab/arm_control.hpp"
 #include "grasplab/finger_control.hpp"
+#include "grasplab/grasp_planner.hpp"
 #include "grasplab/plugin_abi.h"
 #include "grasplab/plugin_host.hpp"
 #include "grasplab/rig.hpp"
@@ -56,6 +57,10 @@ class RobotSession {
   void setPerception(const Perception& p) { perception_ = p; }
   const Perception& perception() const { return perception_; }
   void setObject(const Body* object) { object_ = object; }  // for ground truth only
+  // The grasp planner offered to primitives that declare GRASPLAB_SENSE_GRASP_PLANNER; it must
+  // plan on the perceived scene. Planning takes wall time, no simulated time. Empty: none.
+  using GraspPlanningService = std::function<GraspPlanResult(const GraspPlannerParams&)>;
+  void setGraspPlanner(GraspPlanningService planner);
 
   // --- The control loop.
   // Sensor readings for the primitive; `primitive_time_s` since it started.
@@ -96,6 +101,8 @@ class RobotSession {
   Perception perception_;
   const Body* object_ = nullptr;
   Wrench last_wrench_;
+  GraspPlanningService planner_;
+  grasplab_host_services services_{};
 };
 
 // How a primitive ended.

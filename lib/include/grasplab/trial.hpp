@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "grasplab/experiment.hpp"
+#include "grasplab/grasp_planner.hpp"
 #include "grasplab/materials.hpp"
 #include "grasplab/model.hpp"
 #include "grasplab/plugin_host.hpp"
@@ -32,6 +33,9 @@ struct CompiledStudy {
   std::vector<std::shared_ptr<const RobotModel>> objects;  // parallel to spec.objects
   std::vector<PerceptionErrorSpec> perception;             // spec.perception, or one level "exact"
   std::vector<std::vector<Step>> methods;                  // parallel to spec.methods
+  // The geometric grasp planner per object (parallel to objects), built when a method's plugin
+  // declares GRASPLAB_SENSE_GRASP_PLANNER; trials offer it on their perceived scene.
+  std::vector<std::shared_ptr<const GeometricGraspPlanner>> planners;
 };
 
 // Loads and checks everything; throws InputError listing every problem (file and location).
@@ -92,7 +96,7 @@ struct TraceRow {
   double finger_q[3]{}, finger_target[3]{};  // inner joints, rad
   int finger_reached[3]{}, finger_stuck[3]{}, finger_broken_away[3]{};  // finger controller flags
   double palm_height = 0.0;              // m above the true table top (palm origin)
-  double object_z = 0.0;                 // m, object centre of mass, world
+  double object_x = 0.0, object_y = 0.0, object_z = 0.0;  // m, object centre of mass, world
 };
 using TraceSink = std::function<void(const TraceRow&)>;
 

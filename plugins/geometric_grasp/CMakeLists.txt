@@ -1,0 +1,1 @@
+grasplab_add_plugin(geometric_grasp geometric_grasp.cpp)

@@ -1,0 +1,229 @@
+// geometric_grasp: the geometric grasp-planner baseline (GraspIt!/OpenRAVE style) as a primitive.
+//
+// At the start it asks the host's grasp planner for a grasp of the perceived object clear of the
+// perceived table (GRASPLAB_SENSE_GRASP_PLANNER; the planner and its parameters are documented in
+// lib/include/grasplab/grasp_planner.hpp and this plugin's README). No grasp: `plan_failed`. Then
+// it executes the plan the way a geometric pipeline does, with position control only and no
+// force feedback on the arm: rise, move to the pre-grasp (the planned pose backed off along the
+// approach), open the hand to the planned pre-shape, approach in a straight line to the planned
+// pose, and close the fingers toward the planned contact configuration, stopping each finger
+// where its strain shows contact and keeping it squeezing there.
+#include <grasplab/primitive.hpp>
+
+#include <algorithm>
+#include <cmath>
+
+namespace {
+
+using grasplab::plugin::Vec3;
+
+class GeometricGrasp final : public grasplab::plugin::Primitive {
+ public:
+  static grasplab::plugin::PrimitiveInfo info() {
+    using grasplab::plugin::integer;
+    using grasplab::plugin::real;
+    grasplab::plugin::PrimitiveInfo i;
+    i.name = "geometric_grasp";
+    i.version = "1.0.0";
+    i.description = "Geometric planner baseline: plan a force-closure grasp clear of the table, execute it with position control";
+    i.parameters = {
+        // The planner (defaults equal GraspPlannerParams{}; a test checks that they stay equal).
+        integer("samples", 600, 1, 100000, "", "candidate hand poses the planner tries"),
+        real("table_margin_m", 0.005, -0.01, 0.1, "m", "every hand link keeps this clearance from the perceived table"),
+        real("friction", 1.0, 0.05, 3.0, "", "Coulomb mu assumed by the epsilon quality (rubber pads on wood and plastic)"),
+        real("min_quality", 0.01, 0.0, 1.0, "", "candidates with Ferrari-Canny epsilon at or below this are rejected"),
+        real("max_tilt_rad", 0.4, 0.0, 1.5, "rad", "approach within this angle of straight down the table normal"),
+        real("max_roll_rad", 0.5, 0.0, 3.1415926535897931, "rad", "palm x within +-this of the object's x axis"),
+        real("max_spread_rad", 0.6, 0.0, 3.1415926535897931, "rad", "spread sampled in [0, this]"),
+        real("axial_range_m", 0.03, 0.0, 0.5, "m", "grasp centre within +-this along the object's x from its grasp site"),
+        real("standoff_max_m", 0.02, 0.0, 0.2, "m", "back-off after approaching until contact, sampled in [0, this]"),
+        real("open_inner_min_rad", 0.6, 0.0, 2.4, "rad", "open hand's inner-joint angle on the approach, sampled from this"),
+        real("open_inner_max_rad", 1.4, 0.0, 2.4, "rad", "... to this"),
+        real("approach_distance_m", 0.10, 0.0, 0.5, "m", "the pre-grasp lies this far back along the approach; the path is checked free"),
+        real("approach_clearance_m", 0.01, 0.0, 0.1, "m", "the open hand stays this far from the object on its approach (the fingers close over the gap)"),
+        // Execution.
+        real("move_speed_mps", 0.08, 0.005, 0.5, "m/s", "palm speed on the way to the pre-grasp"),
+        real("approach_speed_mps", 0.03, 0.005, 0.5, "m/s", "palm speed on the straight approach"),
+        real("turn_speed_radps", 0.6, 0.05, 3.0, "rad/s", "largest palm angular speed"),
+        real("position_gain_per_s", 4.0, 0.1, 50.0, "1/s", "palm velocity per metre (and angular velocity per radian) of pose error"),
+        real("reach_tolerance_m", 0.003, 0.0005, 0.05, "m", "a waypoint is reached within this distance ..."),
+        real("reach_tolerance_rad", 0.03, 0.001, 0.5, "rad", "... and this angle"),
+        real("move_timeout_s", 8.0, 0.1, 60.0, "s", "a waypoint not reached in this long is given up and the next phase starts"),
+        real("close_overshoot_rad", 0.3, 0.0, 1.5, "rad", "finger targets lie this far past the planned contact angles"),
+        real("close_step_rad", 0.03, 0.005, 2.5, "rad", "fingers close through waypoints this far apart (each sent when the finger reached the last)"),
+        real("strain_threshold_counts", 400, 1, 4000, "counts", "a finger stops where |S - S_ref| exceeds this (S_ref: before closing)"),
+        real("grasp_torque_nm", 0.7, 0.05, 1.5, "N m", "inner-joint torque ceiling while closing and squeezing (as compliant_grasp; 0.5 and 0.58, below the 0.6 N m breakaway, let every test grasp slip)"),
+        real("squeeze_rad", 0.3, 0.0, 1.0, "rad", "a stopped finger's target lies this far past its contact, so it keeps pressing"),
+        real("timeout_s", 40.0, 0.1, 300.0, "s", "fails with timeout after this long"),
+    };
+    i.sensor_channels = GRASPLAB_SENSE_STRAIN | GRASPLAB_SENSE_JOINTS | GRASPLAB_SENSE_HAND_POSE | GRASPLAB_SENSE_PERCEPTION |
+                        GRASPLAB_SENSE_GRASP_PLANNER;
+    i.command_channels = GRASPLAB_COMMAND_HAND_TWIST | GRASPLAB_COMMAND_FINGER_TARGETS | GRASPLAB_COMMAND_SPREAD |
+                         GRASPLAB_COMMAND_FINGER_TORQUE;
+    return i;
+  }
+
+  void configure(const grasplab::plugin::Parameters& p) override {
+    request_ = grasplab_grasp_request{};
+    request_.samples = static_cast<uint32_t>(p.getInt("samples"));
+    request_.table_margin_m = p.get("table_margin_m");
+    request_.friction = p.get("friction");
+    request_.min_quality = p.get("min_quality");
+    request_.max_tilt_rad = p.get("max_tilt_rad");
+    request_.max_roll_rad = p.get("max_roll_rad");
+    request_.max_spread_rad = p.get("max_spread_rad");
+    request_.axial_range_m = p.get("axial_range_m");
+    request_.standoff_max_m = p.get("standoff_max_m");
+    request_.open_inner_min_rad = p.get("open_inner_min_rad");
+    request_.open_inner_max_rad = p.get("open_inner_max_rad");
+    request_.approach_distance_m = p.get("approach_distance_m");
+    request_.approach_clearance_m = p.get("approach_clearance_m");
+    if (request_.open_inner_max_rad < request_.open_inner_min_rad)
+      throw std::invalid_argument("open_inner_max_rad must not be below open_inner_min_rad");
+    move_speed_ = p.get("move_speed_mps");
+    approach_speed_ = p.get("approach_speed_mps");
+    turn_speed_ = p.get("turn_speed_radps");
+    gain_ = p.get("position_gain_per_s");
+    reach_m_ = p.get("reach_tolerance_m");
+    reach_rad_ = p.get("reach_tolerance_rad");
+    move_timeout_ = p.get("move_timeout_s");
+    overshoot_ = p.get("close_overshoot_rad");
+    close_step_ = p.get("close_step_rad");
+    threshold_ = p.get("strain_threshold_counts");
+    torque_ = p.get("grasp_torque_nm");
+    squeeze_ = p.get("squeeze_rad");
+    timeout_ = p.get("timeout_s");
+  }
+
+  void start(const grasplab::plugin::SensorFrame& frame) override {
+    plan_ = frame.planGrasp(request_);  // planning takes no simulated time
+    phase_ = Phase::Rise;
+    phase_start_ = 0.0;
+    if (!plan_.found) return;
+    grasp_.setIdentity();
+    grasp_.linear() = grasplab::plugin::quat(plan_.palm_orientation_xyzw).toRotationMatrix();
+    grasp_.translation() = grasplab::plugin::vec3(plan_.palm_position_m);
+    pregrasp_ = grasp_;
+    pregrasp_.translation() -= grasp_.linear().col(2) * request_.approach_distance_m;
+    const Eigen::Isometry3d launch = frame.palmPose();
+    rise_ = launch;
+    rise_.translation().z() = std::max(launch.translation().z(), pregrasp_.translation().z());
+  }
+
+  grasplab::plugin::Status update(const grasplab::plugin::SensorFrame& frame, double, grasplab::plugin::Command& command) override {
+    if (!plan_.found) return withPlan(grasplab::plugin::Status::failed(std::string("plan_failed: ") + plan_.reason));
+    const double t = frame.time();
+    switch (phase_) {
+      case Phase::Rise:
+        if (moveTo(frame, rise_, move_speed_, command) || t - phase_start_ > move_timeout_) next(Phase::Pregrasp, t);
+        break;
+      case Phase::Pregrasp:
+        if (moveTo(frame, pregrasp_, move_speed_, command) || t - phase_start_ > move_timeout_) {
+          next(Phase::Open, t);
+          command.spread(plan_.spread_rad);
+          command.fingerTargets({plan_.open_inner_rad, plan_.open_inner_rad, plan_.open_inner_rad});
+        }
+        break;
+      case Phase::Open: {
+        (void)moveTo(frame, pregrasp_, move_speed_, command);  // hold the pre-grasp
+        bool there = std::fabs(frame.spread() - plan_.spread_rad) < 0.02;
+        for (int f = 0; f < 3; ++f) there = there && (frame.fingerReached(f) || frame.fingerStuck(f));
+        if ((there && t - phase_start_ > 0.1) || t - phase_start_ > 2.0) next(Phase::Approach, t);
+        break;
+      }
+      case Phase::Approach:
+        if (moveTo(frame, grasp_, approach_speed_, command) || t - phase_start_ > move_timeout_) {
+          next(Phase::Close, t);
+          for (int f = 0; f < 3; ++f) {
+            const std::size_t i = static_cast<std::size_t>(f);
+            strain_ref_[i] = frame.strain(f);
+            stopped_[i] = false;
+            contact_time_[i] = -1.0;
+            final_[i] = std::min(2.44, plan_.finger_inner_rad[i] + overshoot_);
+            target_[i] = std::min(final_[i], frame.fingerInner(f) + close_step_);
+          }
+          command.fingerTorqueLimits({torque_, torque_, torque_});
+          command.fingerTargets(target_);
+        }
+        break;
+      case Phase::Close: {
+        (void)moveTo(frame, grasp_, approach_speed_, command);  // hold the planned pose
+        bool done = t - phase_start_ > 0.1;
+        for (int f = 0; f < 3; ++f) {
+          const std::size_t i = static_cast<std::size_t>(f);
+          if (!stopped_[i] && std::abs(frame.strain(f) - strain_ref_[i]) > threshold_) {
+            stopped_[i] = true;
+            contact_time_[i] = t - phase_start_;
+            target_[i] = std::min(2.44, frame.fingerInner(f) + squeeze_);
+          }
+          const bool there = frame.fingerReached(f) || frame.fingerStuck(f);
+          if (!stopped_[i] && there && target_[i] < final_[i]) target_[i] = std::min(final_[i], target_[i] + close_step_);
+          done = done && (stopped_[i] || (there && target_[i] >= final_[i]));
+        }
+        command.fingerTargets(target_);
+        if (done) {
+          command.handTwist(Vec3::Zero(), Vec3::Zero(), grasplab::plugin::TwistFrame::World);
+          auto s = grasplab::plugin::Status::succeeded();
+          int stops = 0;
+          for (std::size_t i = 0; i < 3; ++i) {
+            stops += stopped_[i] ? 1 : 0;
+            s.metric("contact_time_f" + std::to_string(i + 1) + "_s", contact_time_[i]);
+          }
+          s.metric("fingers_on_object", stops).metric("grasp_duration_s", t);
+          return withPlan(std::move(s));
+        }
+        break;
+      }
+    }
+    if (t > timeout_) return withPlan(grasplab::plugin::Status::failed("timeout"));
+    return grasplab::plugin::Status::running();
+  }
+
+ private:
+  enum class Phase { Rise, Pregrasp, Open, Approach, Close };
+
+  void next(Phase p, double t) {
+    phase_ = p;
+    phase_start_ = t;
+  }
+
+  // Commands a world-frame twist toward `target` (proportional, speed limited); true once the
+  // palm is there within the tolerances.
+  bool moveTo(const grasplab::plugin::SensorFrame& frame, const Eigen::Isometry3d& target, double speed,
+              grasplab::plugin::Command& command) const {
+    const Eigen::Isometry3d palm = frame.palmPose();
+    const Vec3 e = target.translation() - palm.translation();
+    const Eigen::AngleAxisd r(target.linear() * palm.linear().transpose());
+    const Vec3 w_err = r.axis() * r.angle();
+    Vec3 v = gain_ * e, w = gain_ * w_err;
+    if (v.norm() > speed) v *= speed / v.norm();
+    if (w.norm() > turn_speed_) w *= turn_speed_ / w.norm();
+    command.handTwist(v, w, grasplab::plugin::TwistFrame::World);
+    return e.norm() < reach_m_ && std::fabs(r.angle()) < reach_rad_;
+  }
+
+  grasplab::plugin::Status withPlan(grasplab::plugin::Status s) const {
+    return s.metric("plan_found", plan_.found)
+        .metric("plan_quality", plan_.quality)
+        .metric("plan_table_clearance_m", plan_.table_clearance_m)
+        .metric("plan_candidates", plan_.candidates)
+        .metric("plan_near_table", plan_.near_table)
+        .metric("plan_hits_object", plan_.hits_object)
+        .metric("plan_low_quality", plan_.low_quality);
+  }
+
+  grasplab_grasp_request request_{};
+  grasplab_grasp_plan plan_{};
+  Eigen::Isometry3d grasp_ = Eigen::Isometry3d::Identity(), pregrasp_ = Eigen::Isometry3d::Identity(), rise_ = Eigen::Isometry3d::Identity();
+  Phase phase_ = Phase::Rise;
+  double phase_start_ = 0.0;
+  double move_speed_ = 0.08, approach_speed_ = 0.03, turn_speed_ = 0.6, gain_ = 4.0, reach_m_ = 0.003, reach_rad_ = 0.03;
+  double move_timeout_ = 8.0, overshoot_ = 0.3, close_step_ = 0.03, threshold_ = 400, torque_ = 0.7, squeeze_ = 0.3, timeout_ = 40.0;
+  std::array<int, 3> strain_ref_{};
+  std::array<bool, 3> stopped_{};
+  std::array<double, 3> contact_time_{}, target_{}, final_{};
+};
+
+}  // namespace
+
+GRASPLAB_REGISTER_PRIMITIVE(GeometricGrasp)

@@ -1,0 +1,1 @@
+grasplab_add_plugin(position_release position_release.cpp)
