@@ -8,6 +8,7 @@
 // approach), open the hand to the planned pre-shape, approach in a straight line to the planned
 // pose, and close the fingers toward the planned contact configuration, stopping each finger
 // where its strain shows contact and keeping it squeezing there.
+#include <grasplab/pose_servo.hpp>
 #include <grasplab/primitive.hpp>
 
 #include <algorithm>
@@ -82,10 +83,10 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
       throw std::invalid_argument("open_inner_max_rad must not be below open_inner_min_rad");
     move_speed_ = p.get("move_speed_mps");
     approach_speed_ = p.get("approach_speed_mps");
-    turn_speed_ = p.get("turn_speed_radps");
-    gain_ = p.get("position_gain_per_s");
-    reach_m_ = p.get("reach_tolerance_m");
-    reach_rad_ = p.get("reach_tolerance_rad");
+    servo_.max_turn_radps = p.get("turn_speed_radps");
+    servo_.gain_per_s = p.get("position_gain_per_s");
+    servo_.reach_m = p.get("reach_tolerance_m");
+    servo_.reach_rad = p.get("reach_tolerance_rad");
     move_timeout_ = p.get("move_timeout_s");
     overshoot_ = p.get("close_overshoot_rad");
     close_step_ = p.get("close_step_rad");
@@ -115,24 +116,24 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
     const double t = frame.time();
     switch (phase_) {
       case Phase::Rise:
-        if (moveTo(frame, rise_, move_speed_, command) || t - phase_start_ > move_timeout_) next(Phase::Pregrasp, t);
+        if (servo_.moveTo(frame, rise_, command, move_speed_) || t - phase_start_ > move_timeout_) next(Phase::Pregrasp, t);
         break;
       case Phase::Pregrasp:
-        if (moveTo(frame, pregrasp_, move_speed_, command) || t - phase_start_ > move_timeout_) {
+        if (servo_.moveTo(frame, pregrasp_, command, move_speed_) || t - phase_start_ > move_timeout_) {
           next(Phase::Open, t);
           command.spread(plan_.spread_rad);
           command.fingerTargets({plan_.open_inner_rad, plan_.open_inner_rad, plan_.open_inner_rad});
         }
         break;
       case Phase::Open: {
-        (void)moveTo(frame, pregrasp_, move_speed_, command);  // hold the pre-grasp
+        (void)servo_.moveTo(frame, pregrasp_, command, move_speed_);  // hold the pre-grasp
         bool there = std::fabs(frame.spread() - plan_.spread_rad) < 0.02;
         for (int f = 0; f < 3; ++f) there = there && (frame.fingerReached(f) || frame.fingerStuck(f));
         if ((there && t - phase_start_ > 0.1) || t - phase_start_ > 2.0) next(Phase::Approach, t);
         break;
       }
       case Phase::Approach:
-        if (moveTo(frame, grasp_, approach_speed_, command) || t - phase_start_ > move_timeout_) {
+        if (servo_.moveTo(frame, grasp_, command, approach_speed_) || t - phase_start_ > move_timeout_) {
           next(Phase::Close, t);
           for (int f = 0; f < 3; ++f) {
             const std::size_t i = static_cast<std::size_t>(f);
@@ -147,7 +148,7 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
         }
         break;
       case Phase::Close: {
-        (void)moveTo(frame, grasp_, approach_speed_, command);  // hold the planned pose
+        (void)servo_.moveTo(frame, grasp_, command, approach_speed_);  // hold the planned pose
         bool done = t - phase_start_ > 0.1;
         for (int f = 0; f < 3; ++f) {
           const std::size_t i = static_cast<std::size_t>(f);
@@ -187,20 +188,6 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
     phase_start_ = t;
   }
 
-  // Commands a world-frame twist toward `target` (proportional, speed limited); true once the
-  // palm is there within the tolerances.
-  bool moveTo(const grasplab::plugin::SensorFrame& frame, const Eigen::Isometry3d& target, double speed,
-              grasplab::plugin::Command& command) const {
-    const Eigen::Isometry3d palm = frame.palmPose();
-    const Vec3 e = target.translation() - palm.translation();
-    const Eigen::AngleAxisd r(target.linear() * palm.linear().transpose());
-    const Vec3 w_err = r.axis() * r.angle();
-    Vec3 v = gain_ * e, w = gain_ * w_err;
-    if (v.norm() > speed) v *= speed / v.norm();
-    if (w.norm() > turn_speed_) w *= turn_speed_ / w.norm();
-    command.handTwist(v, w, grasplab::plugin::TwistFrame::World);
-    return e.norm() < reach_m_ && std::fabs(r.angle()) < reach_rad_;
-  }
 
   grasplab::plugin::Status withPlan(grasplab::plugin::Status s) const {
     return s.metric("plan_found", plan_.found)
@@ -217,7 +204,8 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
   Eigen::Isometry3d grasp_ = Eigen::Isometry3d::Identity(), pregrasp_ = Eigen::Isometry3d::Identity(), rise_ = Eigen::Isometry3d::Identity();
   Phase phase_ = Phase::Rise;
   double phase_start_ = 0.0;
-  double move_speed_ = 0.08, approach_speed_ = 0.03, turn_speed_ = 0.6, gain_ = 4.0, reach_m_ = 0.003, reach_rad_ = 0.03;
+  grasplab::plugin::PoseServo servo_;
+  double move_speed_ = 0.08, approach_speed_ = 0.03;
   double move_timeout_ = 8.0, overshoot_ = 0.3, close_step_ = 0.03, threshold_ = 400, torque_ = 0.7, squeeze_ = 0.3, timeout_ = 40.0;
   std::array<int, 3> strain_ref_{};
   std::array<bool, 3> stopped_{};

@@ -2,6 +2,7 @@
 // object where the carry ended, moves straight down by a planned distance with position control
 // (no force feedback: the place height comes from the plan, for example the lift height), opens
 // the fingers there, and retracts straight up.
+#include <grasplab/pose_servo.hpp>
 #include <grasplab/primitive.hpp>
 
 #include <algorithm>
@@ -34,8 +35,9 @@ class PositionRelease final : public grasplab::plugin::Primitive {
 
   void configure(const grasplab::plugin::Parameters& p) override {
     descent_ = p.get("descent_m");
-    speed_ = p.get("speed_mps");
-    gain_ = p.get("position_gain_per_s");
+    servo_.max_speed_mps = p.get("speed_mps");
+    servo_.gain_per_s = p.get("position_gain_per_s");
+    servo_.reach_m = 0.002;
     open_ = p.get("open_inner_rad");
     retract_ = p.get("retract_m");
     timeout_ = p.get("timeout_s");
@@ -51,21 +53,21 @@ class PositionRelease final : public grasplab::plugin::Primitive {
     const double t = frame.time();
     switch (phase_) {
       case Phase::Lower:
-        if (moveTo(frame, place_, command)) {
+        if (servo_.moveTo(frame, place_, command)) {
           phase_ = Phase::Open;
           open_since_ = t;
           command.fingerTargets({open_, open_, open_});
         }
         break;
       case Phase::Open: {
-        (void)moveTo(frame, place_, command);
+        (void)servo_.moveTo(frame, place_, command);
         bool open = true;
         for (int f = 0; f < 3; ++f) open = open && (frame.fingerReached(f) || frame.fingerStuck(f));
         if ((open && t - open_since_ > 0.1) || t - open_since_ > 2.0) phase_ = Phase::Retract;
         break;
       }
       case Phase::Retract:
-        if (moveTo(frame, away_, command)) {
+        if (servo_.moveTo(frame, away_, command)) {
           command.handTwist(Vec3::Zero(), Vec3::Zero(), grasplab::plugin::TwistFrame::World);
           return grasplab::plugin::Status::succeeded().metric("release_duration_s", t);
         }
@@ -78,16 +80,10 @@ class PositionRelease final : public grasplab::plugin::Primitive {
  private:
   enum class Phase { Lower, Open, Retract };
 
-  bool moveTo(const grasplab::plugin::SensorFrame& frame, const Vec3& target, grasplab::plugin::Command& command) const {
-    const Vec3 e = target - frame.palmPose().translation();
-    Vec3 v = gain_ * e;
-    if (v.norm() > speed_) v *= speed_ / v.norm();
-    command.handTwist(v, Vec3::Zero(), grasplab::plugin::TwistFrame::World);
-    return e.norm() < 0.002;
-  }
 
   Phase phase_ = Phase::Lower;
-  double descent_ = 0.15, speed_ = 0.03, gain_ = 4.0, open_ = 0.8, retract_ = 0.05, timeout_ = 20, open_since_ = 0;
+  grasplab::plugin::PoseServo servo_;
+  double descent_ = 0.15, open_ = 0.8, retract_ = 0.05, timeout_ = 20, open_since_ = 0;
   Vec3 place_ = Vec3::Zero(), away_ = Vec3::Zero();
 };
 
