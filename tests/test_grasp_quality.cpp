@@ -101,5 +101,39 @@ TEST(EpsilonQuality, SpatialGraspsOfASphere) {
   EXPECT_EQ(epsilonQuality(c, Eigen::Vector3d::Zero(), o), 0.0);
 }
 
+TEST(WrenchSpaceQuality, LiftCapacityOfAnEquatorGraspIsTheFrictionCoefficient) {
+  // Four contacts on the equator of a unit sphere pushing toward its centre: per newton of summed
+  // normal force the most upward force they apply is mu (every contact at the top edge of its
+  // cone; the normal forces and the torques cancel in pairs). The linearized cones have an edge
+  // exactly along +z for these normals, so the value is exact.
+  std::vector<GraspContact> c;
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(-1, 0, 0), Eigen::Vector3d(0, 1, 0), Eigen::Vector3d(0, -1, 0)})
+    c.push_back({p, -p});
+  WrenchSpaceOptions o;
+  o.torque_scale_m = 1.0;
+  Eigen::VectorXd up = Eigen::VectorXd::Zero(6);
+  up[2] = 1.0;
+  for (const double mu : {0.3, 0.5, 1.0}) {
+    o.friction = mu;
+    const WrenchSpaceQuality q = wrenchSpaceQuality(contactWrenches(c, Eigen::Vector3d::Zero(), o), up);
+    EXPECT_NEAR(q.along_direction, mu, 1e-9) << "mu " << mu;
+    EXPECT_NEAR(q.epsilon, epsilonQuality(c, Eigen::Vector3d::Zero(), o), 1e-12);
+    EXPECT_GE(q.along_direction, q.epsilon);  // the ball of radius epsilon is inside the hull
+  }
+  // Lower the contacts below the equator (normals tilted up by 15 deg, inside the 26.6 deg cone so
+  // that friction still pushes down): more lift per newton (sin 15 + mu cos 15 = 0.74; 0.71 or more
+  // with the 8-edge cones).
+  std::vector<GraspContact> below;
+  for (const Eigen::Vector3d& p : {Eigen::Vector3d(1, 0, -0.268), Eigen::Vector3d(-1, 0, -0.268), Eigen::Vector3d(0, 1, -0.268), Eigen::Vector3d(0, -1, -0.268)})
+    below.push_back({p.normalized(), -p.normalized()});
+  o.friction = 0.5;
+  EXPECT_GT(wrenchSpaceQuality(contactWrenches(below, Eigen::Vector3d::Zero(), o), up).along_direction, 0.5 + 0.15);
+  // Not force closure (frictionless): both measures are zero.
+  o.friction = 0.0;
+  const WrenchSpaceQuality none = wrenchSpaceQuality(contactWrenches(c, Eigen::Vector3d::Zero(), o), up);
+  EXPECT_EQ(none.epsilon, 0.0);
+  EXPECT_EQ(none.along_direction, 0.0);
+}
+
 }  // namespace
 }  // namespace grasplab

@@ -60,6 +60,17 @@ TEST_P(PlannerOnObject, FindsAForceClosureGraspClearOfTheTable) {
   const GraspPlanResult again = planner.plan(pose, kTablePoint, kUp, params);
   EXPECT_EQ(again.best.quality, r.best.quality);
   EXPECT_EQ(again.best.palm_world.getOrigin(), r.best.palm_world.getOrigin());
+  // Ranking by lift capacity picks a grasp that lifts at least as much per newton of squeeze as
+  // the largest-epsilon grasp; ranking by epsilon picks at least as large an epsilon.
+  GraspPlannerParams by_epsilon = params;
+  by_epsilon.rank_by_lift = false;
+  const GraspPlanResult e = planner.plan(pose, kTablePoint, kUp, by_epsilon);
+  ASSERT_TRUE(e.found);
+  std::printf("%s: lift ranking: lift %.3f epsilon %.4f; epsilon ranking: lift %.3f epsilon %.4f\n", GetParam(), r.best.lift_capacity,
+              r.best.quality, e.best.lift_capacity, e.best.quality);
+  EXPECT_GT(r.best.lift_capacity, 0.0);
+  EXPECT_GE(r.best.lift_capacity, e.best.lift_capacity - 0.005);  // capacities are ranked in steps of 0.01
+  EXPECT_GE(e.best.quality, r.best.quality);
 }
 
 INSTANTIATE_TEST_SUITE_P(Objects, PlannerOnObject, ::testing::Values("maglite", "hammer", "screwdriver"));
@@ -206,6 +217,13 @@ TEST(GeometricGraspPlugin, DeclaresThePlannerDefaults) {
       }
     EXPECT_TRUE(found) << "geometric_grasp does not declare " << name;
   }
+  bool ranking = false;
+  for (const PluginParameter& q : d.parameters)
+    if (q.name == "ranking") {
+      ranking = true;
+      EXPECT_EQ(q.default_value == 0.0, p.rank_by_lift) << "ranking: choice 0 is lift";
+    }
+  EXPECT_TRUE(ranking) << "geometric_grasp does not declare ranking";
   EXPECT_NE(d.sensor_channels & GRASPLAB_SENSE_GRASP_PLANNER, 0u);
 }
 

@@ -88,7 +88,10 @@ bool FingerController::advanceWaypoint(int finger) {
 void FingerController::setTorqueLimit(int finger, double torque_nm) {
   Finger& f = fingers_.at(static_cast<std::size_t>(finger));
   f.torque_limit_nm = torque_nm;
-  if (!f.broken_away) f.inner_motor->setMaxAppliedImpulse(torque_nm * physics_dt_);
+  // The ceiling applies to the motor that drives the finger: the inner one while coupled, the
+  // outer one after the TorqueSwitch broke away (the inner link then holds with hold_torque_nm).
+  if (f.broken_away) f.outer_motor->setMaxAppliedImpulse(torque_nm * physics_dt_);
+  else f.inner_motor->setMaxAppliedImpulse(torque_nm * physics_dt_);
 }
 
 double FingerController::innerPosition(int finger) const {

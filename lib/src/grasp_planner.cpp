@@ -391,7 +391,10 @@ GraspPlanResult GeometricGraspPlanner::plan(const btTransform& object_world, con
   wrench.cone_edges = std::max(3, P.cone_edges);
   wrench.torque_scale_m = I.object_radius;
   const double tol = P.contact_tolerance_m;
-  double best_quality = -1.0;
+  double best_score = -1.0;
+  // The task wrench: a pure force along the table normal (holding the object's weight).
+  Eigen::VectorXd lift_direction = Eigen::VectorXd::Zero(6);
+  lift_direction.head<3>() = toEigen(up);
 
   for (int i = 0; i < P.samples; ++i) {
     ++result.candidates;
@@ -541,14 +544,18 @@ GraspPlanResult GeometricGraspPlanner::plan(const btTransform& object_world, con
       if (n.norm() < 1e-7) n = toEigen(com_world) - on_object;
       contacts.push_back(GraspContact{on_object, n.normalized()});
     }
-    const double quality = contacts.size() >= 2 ? epsilonQuality(contacts, toEigen(com_world), wrench) : 0.0;
+    const WrenchSpaceQuality measured =
+        contacts.size() >= 2 ? wrenchSpaceQuality(contactWrenches(contacts, toEigen(com_world), wrench), lift_direction) : WrenchSpaceQuality{};
+    const double quality = measured.epsilon;
     if (!(quality > P.min_quality)) {
       ++result.low_quality;
       continue;
     }
     ++result.valid;
-    if (quality > best_quality) {
-      best_quality = quality;
+    // Lift capacity first (rounded so that near-equal capacities fall to epsilon), or epsilon alone.
+    const double score = P.rank_by_lift ? std::round(measured.along_direction * 100.0) + quality : quality;
+    if (score > best_score) {
+      best_score = score;
       PlannedGrasp& g = result.best;
       g.palm_world = palm;
       g.spread_rad = spread;
@@ -557,6 +564,7 @@ GraspPlanResult GeometricGraspPlanner::plan(const btTransform& object_world, con
       g.outer_rad = q.outer_rad;
       g.finger_touches = touches;
       g.quality = quality;
+      g.lift_capacity = measured.along_direction;
       g.table_clearance_m = std::min(clearance, I.handClearance(poses, surface_point, up));
       g.contacts = contacts;
       result.found = true;

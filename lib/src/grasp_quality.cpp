@@ -48,14 +48,17 @@ std::vector<Eigen::VectorXd> contactWrenches(const std::vector<GraspContact>& co
   return out;
 }
 
-double epsilonQuality(const std::vector<Eigen::VectorXd>& wrenches) {
-  if (wrenches.empty()) return 0.0;
+WrenchSpaceQuality wrenchSpaceQuality(const std::vector<Eigen::VectorXd>& wrenches, const Eigen::VectorXd& direction) {
+  WrenchSpaceQuality q;
+  if (wrenches.empty()) return q;
   const int dim = static_cast<int>(wrenches.front().size());
-  if (dim < 2 || static_cast<int>(wrenches.size()) <= dim) return 0.0;  // cannot enclose the origin
+  if (dim < 2 || static_cast<int>(wrenches.size()) <= dim) return q;  // cannot enclose the origin
+  Eigen::VectorXd d = Eigen::VectorXd::Zero(dim);
+  if (direction.size() == dim && direction.allFinite() && direction.norm() > 0.0) d = direction.normalized();
   std::vector<coordT> points;
   points.reserve(wrenches.size() * static_cast<std::size_t>(dim));
   for (const Eigen::VectorXd& w : wrenches) {
-    if (w.size() != dim || !w.allFinite()) return 0.0;
+    if (w.size() != dim || !w.allFinite()) return q;
     for (int i = 0; i < dim; ++i) points.push_back(w[i]);
   }
   qhT context;
@@ -67,22 +70,33 @@ double epsilonQuality(const std::vector<Eigen::VectorXd>& wrenches) {
   FILE* sink = std::fopen("/dev/null", "w");
   char options[] = "qhull Qt";
   const int status = qh_new_qhull(qh, dim, static_cast<int>(wrenches.size()), points.data(), False, options, nullptr, sink);
-  double epsilon = 0.0;
   if (status == 0) {
-    epsilon = std::numeric_limits<double>::infinity();
+    double epsilon = std::numeric_limits<double>::infinity(), along = std::numeric_limits<double>::infinity();
     facetT* facet;
     FORALLfacets {
       // Facet hyperplane: normal . x + offset = 0 with the normal pointing out of the hull; the
-      // origin is inside when every offset is negative, at distance -offset from each facet.
+      // origin is inside when every offset is negative, at distance -offset from each facet. The
+      // ray t * d leaves the hull through the first facet it meets: t = -offset / (normal . d).
       epsilon = std::min(epsilon, -facet->offset);
+      double nd = 0.0;
+      for (int i = 0; i < dim; ++i) nd += facet->normal[i] * d[i];
+      if (nd > 1e-12) along = std::min(along, -facet->offset / nd);
     }
-    if (!(epsilon > 1e-12) || !std::isfinite(epsilon)) epsilon = 0.0;
+    if (epsilon > 1e-12 && std::isfinite(epsilon)) {
+      q.epsilon = epsilon;
+      q.along_direction = std::isfinite(along) ? along : 0.0;
+    }
   }
   qh_freeqhull(qh, !qh_ALL);
   int curlong = 0, totlong = 0;
   qh_memfreeshort(qh, &curlong, &totlong);
   if (sink) std::fclose(sink);
-  return epsilon;
+  return q;
+}
+
+double epsilonQuality(const std::vector<Eigen::VectorXd>& wrenches) {
+  if (wrenches.empty()) return 0.0;
+  return wrenchSpaceQuality(wrenches, Eigen::VectorXd::Zero(wrenches.front().size())).epsilon;
 }
 
 double epsilonQuality(const std::vector<GraspContact>& contacts, const Eigen::Vector3d& centre, const WrenchSpaceOptions& options) {

@@ -113,6 +113,7 @@ int planGraspEntry(void* context, const grasplab_grasp_request* request, graspla
     p.open_inner_max_rad = request->open_inner_max_rad;
     p.approach_distance_m = request->approach_distance_m;
     p.approach_clearance_m = request->approach_clearance_m;
+    p.rank_by_lift = request->rank_by_lift != 0;
     const GraspPlanResult r = service(p);
     plan->found = r.found ? 1 : 0;
     copyReason(*plan, r.reason);
@@ -128,6 +129,7 @@ int planGraspEntry(void* context, const grasplab_grasp_request* request, graspla
       plan->finger_outer_rad[f] = g.outer_rad[static_cast<std::size_t>(f)];
     }
     plan->quality = g.quality;
+    plan->lift_capacity = g.lift_capacity;
     plan->table_clearance_m = g.table_clearance_m;
     plan->candidates = static_cast<uint32_t>(r.candidates);
     plan->near_table = static_cast<uint32_t>(r.near_table);

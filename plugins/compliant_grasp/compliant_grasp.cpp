@@ -15,6 +15,7 @@
 #include <grasplab/primitive.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace {
@@ -37,16 +38,20 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
              "object contact when S - S_ref exceeds this (the object pushes the tip against its closing direction)"),
         grasplab::plugin::choice("contact_direction", "closing,either", 1,
                                  "closing: object contact only when S - S_ref exceeds the threshold; either: |S - S_ref|"),
-        grasplab::plugin::boolean("stop_when_blocked", true, "also stop a finger that is blocked (not progressing) without strain"),
+        grasplab::plugin::boolean("stop_when_blocked", false,
+                                  "also stop a finger that is blocked (not progressing) without strain (on: the thumb, stuck on the table, stopped before reaching the object)"),
         real("reference_delay_s", 0.15, 0.0, 2.0, "s",
              "strain references follow the readings this long after the start (the landing press eases as the tips start to slide)"),
         real("attractive_force_n", 4.0, -10.0, 30.0, "N",
              "F_t: push on the surface added to the press at the start (landing leaves the tips pressing with its own F_t)"),
-        real("closing_torque_nm", 0.7, 0.05, 1.5, "N m",
+        real("closing_torque_nm", 0.45, 0.05, 1.5, "N m",
              "inner-joint torque ceiling while a finger closes along the surface (below the TorqueSwitch breakaway, 0.6 N m, so that table friction does not break it away)"),
         real("grasp_torque_nm", 0.7, 0.05, 1.5, "N m",
              "inner-joint torque ceiling of a finger once it is on the object (the squeeze; above the breakaway the outer link takes over and can overload the strain gauge)"),
+        grasplab::plugin::boolean("squeeze_together", false,
+                                  "pinch: stopped fingers hold where they touched until every finger is done, then squeeze together (false: each squeezes at once)"),
         real("squeeze_rad", 0.3, 0.0, 1.0, "rad", "a stopped finger's target lies this far past its contact, so it keeps pressing"),
+        real("squeeze_time_s", 0.3, 0.0, 5.0, "s", "squeeze_together: squeeze this long before the grasp counts as done"),
         real("envelop_torque_nm", 1.4, 0.05, 1.5, "N m", "envelop: inner-joint torque after the pinch"),
         real("envelop_push_n", 12.0, 0.0, 30.0, "N", "envelop: surface push while the object slips toward the palm"),
         real("timeout_s", 8.0, 0.1, 300.0, "s", "fails with timeout after this long"),
@@ -70,6 +75,8 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     grasp_torque_ = p.get("grasp_torque_nm");
     closing_torque_ = p.get("closing_torque_nm");
     squeeze_ = p.get("squeeze_rad");
+    squeeze_together_ = p.get("squeeze_together") != 0.0;
+    squeeze_time_ = p.get("squeeze_time_s");
     envelop_torque_ = p.get("envelop_torque_nm");
     envelop_push_ = p.get("envelop_push_n");
     timeout_ = p.get("timeout_s");
@@ -86,6 +93,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
       waypoint_[i] = std::min(final_, frame.fingerInner(f) + step_);
     }
     enveloping_ = false;
+    squeezing_ = false;
     sent_torque_ = false;
   }
 
@@ -108,12 +116,16 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
       // counts it as there.
       const int change = frame.strain(f) - strain_ref_[i];
       const bool pressed = either_direction_ ? std::abs(change) > threshold_ : change > threshold_;
-      const bool blocked = stop_when_blocked_ && frame.fingerStuck(f);
-      if (!stopped_[i] && !enveloping_ && (pressed || blocked)) {
+      // Envelop: a blocked finger has done its part of the pinch (the envelop closes every finger
+      // fully afterwards), so it always counts.
+      const bool blocked = (stop_when_blocked_ || envelop_) && frame.fingerStuck(f);
+      if (!stopped_[i] && !enveloping_ && !squeezing_ && (pressed || blocked)) {
         stopped_[i] = true;
         contact_time_[i] = frame.time();
-        waypoint_[i] = std::min(2.44, frame.fingerInner(f) + squeeze_);  // keep pressing on the object
-        torque_changed = true;
+        // Keep pressing on the object now, or hold here until every finger is done.
+        const bool hold = squeeze_together_ && !envelop_;
+        waypoint_[i] = hold ? frame.fingerInner(f) : std::min(2.44, frame.fingerInner(f) + squeeze_);
+        torque_changed = torque_changed || !hold;
       }
     }
     if (torque_changed && !enveloping_) {
@@ -148,7 +160,20 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     const double v = compliance_.velocity(target_force);
     command.handTwist(Vec3(0, 0, v), Vec3::Zero());
 
-    bool done = enveloping_ ? frame.time() - envelop_start_ > 0.4 && settled(frame) : (all_there && all_final);
+    if (squeeze_together_ && !envelop_ && all_there && all_final && !squeezing_) {
+      squeezing_ = true;  // every finger touched or closed: the touching ones squeeze together
+      squeeze_start_ = frame.time();
+      std::array<double, 3> limits{};
+      for (int f = 0; f < 3; ++f) {
+        const std::size_t i = static_cast<std::size_t>(f);
+        if (stopped_[i]) waypoint_[i] = std::min(2.44, frame.fingerInner(f) + squeeze_);
+        limits[i] = stopped_[i] ? grasp_torque_ : closing_torque_;
+      }
+      command.fingerTorqueLimits(limits);
+      command.fingerTargets(waypoint_);
+    }
+    const bool pinch_done = squeeze_together_ ? squeezing_ && frame.time() - squeeze_start_ >= squeeze_time_ : all_there && all_final;
+    bool done = enveloping_ ? frame.time() - envelop_start_ > 0.4 && settled(frame) : (envelop_ ? all_there && all_final : pinch_done);
     if (done) {
       command.handTwist(Vec3::Zero(), Vec3::Zero());
       auto s = grasplab::plugin::Status::succeeded();
@@ -172,10 +197,11 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     return true;
   }
 
-  bool envelop_ = false, enveloping_ = false, sent_torque_ = false, either_direction_ = true, stop_when_blocked_ = true;
+  bool envelop_ = false, enveloping_ = false, sent_torque_ = false, either_direction_ = true, stop_when_blocked_ = false;
   double final_ = 2.3, step_ = 0.03, threshold_ = 400, attractive_ = 4;
-  double grasp_torque_ = 0.7, closing_torque_ = 0.7, squeeze_ = 0.3, envelop_torque_ = 1.4, envelop_push_ = 12, timeout_ = 8;
-  double envelop_start_ = 0, reference_delay_ = 0.15;
+  double grasp_torque_ = 0.7, closing_torque_ = 0.45, squeeze_ = 0.3, envelop_torque_ = 1.4, envelop_push_ = 12, timeout_ = 8;
+  double envelop_start_ = 0, reference_delay_ = 0.15, squeeze_time_ = 0.3, squeeze_start_ = 0;
+  bool squeeze_together_ = false, squeezing_ = false;
   grasplab::plugin::ForceCompliance compliance_;
   Vec3 force_ref_ = Vec3::Zero();
   std::array<int, 3> strain_ref_{};

@@ -12,6 +12,7 @@
 #include <grasplab/primitive.hpp>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 namespace {
@@ -42,6 +43,8 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
         real("open_inner_max_rad", 1.4, 0.0, 2.4, "rad", "... to this"),
         real("approach_distance_m", 0.10, 0.0, 0.5, "m", "the pre-grasp lies this far back along the approach; the path is checked free"),
         real("approach_clearance_m", 0.01, 0.0, 0.1, "m", "the open hand stays this far from the object on its approach (the fingers close over the gap)"),
+        grasplab::plugin::choice("ranking", "lift,epsilon", 0,
+                                 "lift: the passing candidate that lifts most per newton of squeeze (then epsilon); epsilon: the largest epsilon"),
         // Execution.
         real("move_speed_mps", 0.08, 0.005, 0.5, "m/s", "palm speed on the way to the pre-grasp"),
         real("approach_speed_mps", 0.03, 0.005, 0.5, "m/s", "palm speed on the straight approach"),
@@ -53,8 +56,14 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
         real("close_overshoot_rad", 0.3, 0.0, 1.5, "rad", "finger targets lie this far past the planned contact angles"),
         real("close_step_rad", 0.03, 0.005, 2.5, "rad", "fingers close through waypoints this far apart (each sent when the finger reached the last)"),
         real("strain_threshold_counts", 400, 1, 4000, "counts", "a finger stops where |S - S_ref| exceeds this (S_ref: before closing)"),
-        real("grasp_torque_nm", 0.7, 0.05, 1.5, "N m", "inner-joint torque ceiling while closing and squeezing (as compliant_grasp; 0.5 and 0.58, below the 0.6 N m breakaway, let every test grasp slip)"),
-        real("squeeze_rad", 0.3, 0.0, 1.0, "rad", "a stopped finger's target lies this far past its contact, so it keeps pressing"),
+        real("closing_torque_nm", 0.45, 0.05, 1.5, "N m",
+             "inner-joint torque ceiling while a finger closes toward its contact (as compliant_grasp: below the 0.6 N m TorqueSwitch breakaway)"),
+        real("grasp_torque_nm", 0.7, 0.05, 1.5, "N m", "inner-joint torque ceiling of the squeeze (as compliant_grasp; 0.5 and 0.58, below the 0.6 N m breakaway, let every test grasp slip)"),
+        grasplab::plugin::boolean("stop_when_blocked", false, "a finger that stops progressing (blocked, no strain) counts as in contact (as compliant_grasp: off)"),
+        grasplab::plugin::boolean("squeeze_together", false,
+                                  "fingers hold where they touch until every finger touched or closed, then squeeze together (false: each squeezes at once)"),
+        real("squeeze_rad", 0.3, 0.0, 1.0, "rad", "a stopped finger's squeeze target lies this far past its contact, so it keeps pressing"),
+        real("squeeze_time_s", 0.3, 0.0, 5.0, "s", "squeeze this long before the grasp counts as done"),
         real("timeout_s", 40.0, 0.1, 300.0, "s", "fails with timeout after this long"),
     };
     i.sensor_channels = GRASPLAB_SENSE_STRAIN | GRASPLAB_SENSE_JOINTS | GRASPLAB_SENSE_HAND_POSE | GRASPLAB_SENSE_PERCEPTION |
@@ -79,6 +88,7 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
     request_.open_inner_max_rad = p.get("open_inner_max_rad");
     request_.approach_distance_m = p.get("approach_distance_m");
     request_.approach_clearance_m = p.get("approach_clearance_m");
+    request_.rank_by_lift = p.getInt("ranking") == 0 ? 1 : 0;
     if (request_.open_inner_max_rad < request_.open_inner_min_rad)
       throw std::invalid_argument("open_inner_max_rad must not be below open_inner_min_rad");
     move_speed_ = p.get("move_speed_mps");
@@ -92,7 +102,11 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
     close_step_ = p.get("close_step_rad");
     threshold_ = p.get("strain_threshold_counts");
     torque_ = p.get("grasp_torque_nm");
+    closing_torque_ = p.get("closing_torque_nm");
+    stop_when_blocked_ = p.get("stop_when_blocked") != 0.0;
+    squeeze_together_ = p.get("squeeze_together") != 0.0;
     squeeze_ = p.get("squeeze_rad");
+    squeeze_time_ = p.get("squeeze_time_s");
     timeout_ = p.get("timeout_s");
   }
 
@@ -135,6 +149,7 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
       case Phase::Approach:
         if (servo_.moveTo(frame, grasp_, command, approach_speed_) || t - phase_start_ > move_timeout_) {
           next(Phase::Close, t);
+          squeezing_ = false;
           for (int f = 0; f < 3; ++f) {
             const std::size_t i = static_cast<std::size_t>(f);
             strain_ref_[i] = frame.strain(f);
@@ -143,26 +158,45 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
             final_[i] = std::min(2.44, plan_.finger_inner_rad[i] + overshoot_);
             target_[i] = std::min(final_[i], frame.fingerInner(f) + close_step_);
           }
-          command.fingerTorqueLimits({torque_, torque_, torque_});
+          command.fingerTorqueLimits({closing_torque_, closing_torque_, closing_torque_});
           command.fingerTargets(target_);
         }
         break;
       case Phase::Close: {
         (void)servo_.moveTo(frame, grasp_, command, approach_speed_);  // hold the planned pose
-        bool done = t - phase_start_ > 0.1;
+        bool settled = t - phase_start_ > 0.1;
+        bool torque_changed = false;
         for (int f = 0; f < 3; ++f) {
           const std::size_t i = static_cast<std::size_t>(f);
-          if (!stopped_[i] && std::abs(frame.strain(f) - strain_ref_[i]) > threshold_) {
+          const bool there = frame.fingerReached(f) || frame.fingerStuck(f);
+          const bool pressed = std::abs(frame.strain(f) - strain_ref_[i]) > threshold_;
+          const bool blocked = stop_when_blocked_ && frame.fingerStuck(f) && target_[i] > frame.fingerInner(f);
+          if (!stopped_[i] && !squeezing_ && (pressed || blocked)) {
             stopped_[i] = true;
             contact_time_[i] = t - phase_start_;
-            target_[i] = std::min(2.44, frame.fingerInner(f) + squeeze_);
+            // Hold where it touched (squeeze_together) or squeeze at once.
+            target_[i] = squeeze_together_ ? frame.fingerInner(f) : std::min(2.44, frame.fingerInner(f) + squeeze_);
+            torque_changed = torque_changed || !squeeze_together_;
           }
-          const bool there = frame.fingerReached(f) || frame.fingerStuck(f);
           if (!stopped_[i] && there && target_[i] < final_[i]) target_[i] = std::min(final_[i], target_[i] + close_step_);
-          done = done && (stopped_[i] || (there && target_[i] >= final_[i]));
+          settled = settled && (stopped_[i] || (there && target_[i] >= final_[i]));
+        }
+        if (settled && !squeezing_) {
+          squeezing_ = true;  // every finger touched or closed: squeeze the touching ones together
+          squeeze_start_ = t;
+          for (int f = 0; f < 3; ++f) {
+            const std::size_t i = static_cast<std::size_t>(f);
+            if (stopped_[i] && squeeze_together_) target_[i] = std::min(2.44, frame.fingerInner(f) + squeeze_);
+          }
+          torque_changed = true;
+        }
+        if (torque_changed) {
+          std::array<double, 3> limits{};
+          for (std::size_t i = 0; i < 3; ++i) limits[i] = stopped_[i] ? torque_ : closing_torque_;
+          command.fingerTorqueLimits(limits);
         }
         command.fingerTargets(target_);
-        if (done) {
+        if (squeezing_ && t - squeeze_start_ >= squeeze_time_) {
           command.handTwist(Vec3::Zero(), Vec3::Zero(), grasplab::plugin::TwistFrame::World);
           auto s = grasplab::plugin::Status::succeeded();
           int stops = 0;
@@ -192,6 +226,7 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
   grasplab::plugin::Status withPlan(grasplab::plugin::Status s) const {
     return s.metric("plan_found", plan_.found)
         .metric("plan_quality", plan_.quality)
+        .metric("plan_lift_capacity", plan_.lift_capacity)
         .metric("plan_table_clearance_m", plan_.table_clearance_m)
         .metric("plan_candidates", plan_.candidates)
         .metric("plan_near_table", plan_.near_table)
@@ -207,6 +242,8 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
   grasplab::plugin::PoseServo servo_;
   double move_speed_ = 0.08, approach_speed_ = 0.03;
   double move_timeout_ = 8.0, overshoot_ = 0.3, close_step_ = 0.03, threshold_ = 400, torque_ = 0.7, squeeze_ = 0.3, timeout_ = 40.0;
+  double closing_torque_ = 0.45, squeeze_time_ = 0.3, squeeze_start_ = 0.0;
+  bool stop_when_blocked_ = false, squeeze_together_ = false, squeezing_ = false;
   std::array<int, 3> strain_ref_{};
   std::array<bool, 3> stopped_{};
   std::array<double, 3> contact_time_{}, target_{}, final_{};

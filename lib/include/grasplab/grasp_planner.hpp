@@ -46,6 +46,10 @@ struct GraspPlannerParams {
   double contact_tolerance_m = 0.001;  // a link within this of the object touches it, m
   int cone_edges = 8;                // edges of each linearized friction cone
   double max_object_penetration_m = 0.002;  // an object perceived deeper than this inside the table fails the plan, m
+  // Ranking of the candidates that pass: false, by epsilon (GraspIt!'s default); true, by the lift
+  // capacity (the upward force, against the table normal, the grasp applies per newton of summed
+  // normal force: a task wrench, the object's weight), epsilon breaking ties.
+  bool rank_by_lift = true;
 };
 
 // A grasp: hand pose and joint values. Angles in rad.
@@ -57,6 +61,7 @@ struct PlannedGrasp {
   std::array<double, 3> outer_rad{0, 0, 0};
   std::array<bool, 3> finger_touches{false, false, false};
   double quality = 0.0;                      // Ferrari-Canny epsilon (torques over the object radius)
+  double lift_capacity = 0.0;                // upward force per newton of summed normal force (dimensionless)
   double table_clearance_m = 0.0;            // smallest hand-table clearance over approach and closing, m
   std::vector<GraspContact> contacts;        // world frame; normals point into the object
 };

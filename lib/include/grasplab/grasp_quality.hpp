@@ -35,4 +35,16 @@ double epsilonQuality(const std::vector<GraspContact>& contacts, const Eigen::Ve
 // The same for ready-made wrenches (all of one dimension, 2..6).
 double epsilonQuality(const std::vector<Eigen::VectorXd>& wrenches);
 
+// Both measures of one hull of contact wrenches (unit normal forces: a point of the hull is a
+// wrench the contacts apply with normal forces summing to 1).
+struct WrenchSpaceQuality {
+  double epsilon = 0.0;  // Ferrari-Canny epsilon, as epsilonQuality()
+  // The largest t for which t * direction (unit) lies in the hull: the wrench in that direction
+  // the grasp applies per unit of summed normal force (a task wrench: for the upward force that
+  // holds the object against gravity, t is the lift per newton of squeeze). Same units as the
+  // wrenches; 0 when the grasp is not force closure.
+  double along_direction = 0.0;
+};
+WrenchSpaceQuality wrenchSpaceQuality(const std::vector<Eigen::VectorXd>& wrenches, const Eigen::VectorXd& direction);
+
 }  // namespace grasplab

@@ -16,7 +16,7 @@
 extern "C" {
 #endif
 
-#define GRASPLAB_PLUGIN_ABI_VERSION 2u   /* 2: host services (the grasp planner) in the frame */
+#define GRASPLAB_PLUGIN_ABI_VERSION 3u   /* 2: host services (the grasp planner) in the frame; 3: lift-capacity ranking */
 #define GRASPLAB_FINGERS 3
 #define GRASPLAB_MAX_ARM_JOINTS 8
 #define GRASPLAB_MAX_METRICS 16
@@ -51,6 +51,7 @@ typedef struct grasplab_grasp_request {
   double open_inner_max_rad;
   double approach_distance_m;       /* straight approach from the pre-grasp checked free */
   double approach_clearance_m;      /* the open hand stays this far from the object on its approach */
+  int32_t rank_by_lift;             /* 1: rank by lift capacity (then epsilon); 0: by epsilon */
 } grasplab_grasp_request;
 
 typedef struct grasplab_grasp_plan {
@@ -64,6 +65,7 @@ typedef struct grasplab_grasp_plan {
   double finger_inner_rad[GRASPLAB_FINGERS];  /* at first contact (kinematic closing) */
   double finger_outer_rad[GRASPLAB_FINGERS];
   double quality;                   /* Ferrari-Canny epsilon */
+  double lift_capacity;             /* upward force per newton of summed normal force */
   double table_clearance_m;         /* smallest hand-table clearance of the plan */
   uint32_t candidates, near_table, hits_object, low_quality;  /* how the candidates fared */
 } grasplab_grasp_plan;
