@@ -55,9 +55,9 @@ INSTANTIATE_TEST_SUITE_P(ObjectsGraspedToday, PinchAndLift, ::testing::Values("p
 
 TEST(PinchAndLiftShortfall, TheScrewdriverSlipsInThePinch) {
   // Launched with the grasp centre (the point equidistant from the fingertips) over its grasp
-  // site, the screwdriver is pinched and lifted but slips: it rises about 8 cm of the hand's
-  // 15 cm (README, "Where GraspLab falls short"). Recorded, and bounded so that it cannot get
-  // worse unnoticed.
+  // site, the screwdriver is pinched and lifted but slips: it rises about 12 cm of the hand's
+  // 15 cm and lift_transport reports it dropped (README, "Where GraspLab falls short").
+  // Recorded, and bounded so that it cannot get worse unnoticed.
   const PipelineResult r = pickUp("screwdriver", {{"mode", ParameterValue::of(std::string("pinch"))}});
   RecordProperty("screwdriver_rise_mm", std::to_string(r.rise_m * 1e3));
   EXPECT_EQ(r.grasp, "succeeded");

@@ -254,9 +254,9 @@ steps = [
   return spec;
 }
 
-// At zero error the baseline plans every trial and closes its fingers on the Maglite. Whether it
-// then lifts it is recorded, not asserted: the baseline lifts it in about 2 of 10 trials, far from
-// the 80% (README, "Where GraspLab falls short").
+// At zero error the baseline plans every trial, closes its fingers on the Maglite and lifts it
+// in at least one of the four seeded trials (2 of 4 today: trials 0 and 2; about 60-70% in the
+// studies, below the 80%: README, "Compliant versus geometric").
 TEST(GeometricBaseline, PlansEveryTrialAndClosesOnTheMagliteAtZeroError) {
   const PluginRegistry registry({GRASPLAB_BUILT_PLUGIN_DIR});
   const CompiledStudy study = compileStudy(baselineStudy("maglite", ""), registry);
@@ -281,6 +281,7 @@ TEST(GeometricBaseline, PlansEveryTrialAndClosesOnTheMagliteAtZeroError) {
     successes += r.outcome == "success" ? 1 : 0;
   }
   RecordProperty("successes_of_4", successes);
+  EXPECT_GE(successes, 1) << "the baseline lifted the Maglite in none of the seeded zero-error trials";
 }
 
 // Perceived 1 cm inside the table (a table-height error): the plan fails, the trial is plan_failed.
