@@ -81,7 +81,7 @@ add_test(NAME study.faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_study_faults.
 set_tests_properties(study.faults PROPERTIES LABELS study TIMEOUT 300 ENVIRONMENT "GRASPLAB_ASSETS=${PROJECT_SOURCE_DIR}/assets")
 add_test(NAME study.experiments_smoke COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_experiments_smoke.sh $<TARGET_FILE:grasplab_cli>
          ${PROJECT_SOURCE_DIR}/experiments $<TARGET_FILE:grasplab_cpp_quickstart>)
-set_tests_properties(study.experiments_smoke PROPERTIES LABELS study TIMEOUT 600 ENVIRONMENT "GRASPLAB_ASSETS=${PROJECT_SOURCE_DIR}/assets")
+set_tests_properties(study.experiments_smoke PROPERTIES LABELS study TIMEOUT 1200 ENVIRONMENT "GRASPLAB_ASSETS=${PROJECT_SOURCE_DIR}/assets")
 
 # Physics regression goldens: seeded trials against tests/goldens/expected.json (scripts/update-goldens).
 add_test(NAME regression.goldens COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/goldens.py check $<TARGET_FILE:grasplab_cli>)

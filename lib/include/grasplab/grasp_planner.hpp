@@ -1,7 +1,8 @@
 // The geometric grasp-planner baseline (GraspIt!/OpenRAVE style): sample hand poses around the
 // perceived object, close the fingers kinematically until each link touches the object model,
 // reject candidates whose hand comes within a margin of the perceived table (or hits the object
-// on the way in), score the rest with the Ferrari-Canny epsilon quality, keep the best.
+// on the way in), reject those whose Ferrari-Canny epsilon is too small, and keep the one that
+// lifts the object's weight best per newton of squeeze (or the largest epsilon: rank_by_lift).
 //
 // It plans on models and perceived poses only: the hand's links and joints from its URDF model,
 // the object's convex collision pieces (the hulls of its meshes) from its URDF model, and a
