@@ -184,11 +184,13 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
         if (settled && !squeezing_) {
           squeezing_ = true;  // every finger touched or closed: squeeze the touching ones together
           squeeze_start_ = t;
-          for (int f = 0; f < 3; ++f) {
-            const std::size_t i = static_cast<std::size_t>(f);
-            if (stopped_[i] && squeeze_together_) target_[i] = std::min(2.44, frame.fingerInner(f) + squeeze_);
+          if (squeeze_together_) {
+            for (int f = 0; f < 3; ++f) {
+              const std::size_t i = static_cast<std::size_t>(f);
+              if (stopped_[i]) target_[i] = std::min(2.44, frame.fingerInner(f) + squeeze_);
+            }
+            torque_changed = true;  // (squeezing at once already set each stopped finger's torque)
           }
-          torque_changed = true;
         }
         if (torque_changed) {
           std::array<double, 3> limits{};

@@ -11,6 +11,12 @@
 
 namespace grasplab::plugin {
 
+// `v` scaled down to at most `limit` in length (unchanged when shorter).
+inline Vec3 clampedTo(Vec3 v, double limit) {
+  if (v.norm() > limit) v *= limit / v.norm();
+  return v;
+}
+
 struct PoseServo {
   double gain_per_s = 4.0;       // 1/s: m/s per m of position error and rad/s per rad of angle error
   double max_speed_mps = 0.05;   // m/s, palm origin
@@ -26,19 +32,14 @@ struct PoseServo {
     const Eigen::AngleAxisd r(target.linear() * palm.linear().transpose());
     const double speed = speed_mps >= 0 ? speed_mps : max_speed_mps;
     const Vec3 w_err = r.axis() * r.angle();
-    Vec3 v = gain_per_s * e, w = gain_per_s * w_err;
-    if (v.norm() > speed) v *= speed / v.norm();
-    if (w.norm() > max_turn_radps) w *= max_turn_radps / w.norm();
-    command.handTwist(v, w, TwistFrame::World);
+    command.handTwist(clampedTo(gain_per_s * e, speed), clampedTo(gain_per_s * w_err, max_turn_radps), TwistFrame::World);
     return e.norm() < reach_m && std::fabs(r.angle()) < reach_rad;
   }
   // Position only (orientation held by a zero angular velocity).
   bool moveTo(const SensorFrame& frame, const Vec3& target, Command& command, double speed_mps = -1.0) const {
     const Vec3 e = target - frame.palmPose().translation();
     const double speed = speed_mps >= 0 ? speed_mps : max_speed_mps;
-    Vec3 v = gain_per_s * e;
-    if (v.norm() > speed) v *= speed / v.norm();
-    command.handTwist(v, Vec3::Zero(), TwistFrame::World);
+    command.handTwist(clampedTo(gain_per_s * e, speed), Vec3::Zero(), TwistFrame::World);
     return e.norm() < reach_m;
   }
 };
