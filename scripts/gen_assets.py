@@ -212,6 +212,22 @@ def write_obj(path, parts, comment):
 
 
 FINGER_SEGMENTS, FINGER_RINGS = 16, 6
+# How the finger links collide: "primitives" (a cylinder and two spheres per link: the exact
+# capsule, whose GJK support point costs O(1)) or "mesh" (the 194-vertex capsule hull, whose
+# support search took half of all simulation time; BENCHMARKS.md). The visuals are the meshes.
+FINGER_COLLISION = "primitives"
+
+
+def capsule_collision_xml(radius, z0, z1, rotation=None):
+    """A capsule from z0 to z1 along the (rotated) +z of the link frame, as URDF primitives: a
+    cylinder between the two sphere centres and a sphere at each end (urdfdom has no capsule)."""
+    rot = rotation if rotation is not None else rot_x(0.0)
+    axis = mat_vec(rot, (0, 0, 1))
+    rpy = mat_to_rpy(rot)
+    at = lambda z: [axis[k] * z for k in range(3)]
+    return (collision_xml(cyl_geom(radius, z1 - z0), at((z0 + z1) / 2), rpy)
+            + collision_xml(sphere_geom(radius), at(z0))
+            + collision_xml(sphere_geom(radius), at(z1)))
 
 
 def capsule_mesh(radius, length, segments=16, rings=6):
@@ -429,11 +445,17 @@ def bh_links_and_joints(prefix="bh_"):
 
     def finger(n, knuckle_link, knuckle_xyz, knuckle_yaw):
         fi = f"{prefix}finger{n}"
+        if FINGER_COLLISION == "primitives":
+            inner_collision = capsule_collision_xml(BH_INNER_RADIUS, BH_INNER_RADIUS, BH_INNER - BH_INNER_RADIUS)
+            outer_collision = capsule_collision_xml(BH_TIP_RADIUS, 0.006, BH_OUTER, lean)
+        else:
+            inner_collision = collision_xml(mesh_geom(inner_mesh))
+            outer_collision = collision_xml(mesh_geom(outer_mesh), rpy=lean_rpy)
         links.append(f"  <link name=\"{fi}_inner\">\n" + inertial_xml(inner)
-                     + shape_xml(mesh_geom(inner_mesh), material="bh_black")
+                     + visual_xml(mesh_geom(inner_mesh), material="bh_black") + inner_collision
                      + contact_xml("aluminium") + "  </link>\n")
         links.append(f"  <link name=\"{fi}_outer\">\n" + inertial_xml(outer)
-                     + shape_xml(mesh_geom(outer_mesh), rpy=lean_rpy, material="bh_rubber")
+                     + visual_xml(mesh_geom(outer_mesh), rpy=lean_rpy, material="bh_rubber") + outer_collision
                      + contact_xml("rubber") + "  </link>\n")
         links.append(f"  <link name=\"{fi}_tip\"/>\n")
         joints.append(f"  <joint name=\"{fi}_inner_joint\" type=\"revolute\">\n"
@@ -495,11 +517,10 @@ def write(path, text):
 
 def gen_robots():
     d = os.path.join(ASSETS, "robots")
-    # Finger meshes: rounded capsules (the stack notes: rounded finger links hold thin objects).
-    # 16 segments x 6 rings per cap: 194 hull vertices. The vertex count sets the cost of every
-    # GJK support query (half of all simulation time); 12 x 3 (74 vertices, within 0.31 mm of a
-    # true capsule) runs twice as fast but moves the grasp outcomes (BENCHMARKS.md), so it is not
-    # used yet.
+    # Finger meshes: rounded capsules (the stack notes: rounded finger links hold thin objects),
+    # 16 segments x 6 rings per cap (194 vertices). They are the links' visuals; the links collide
+    # as capsule primitives (FINGER_COLLISION above), whose support points cost O(1) instead of a
+    # scan of 194 vertices (BENCHMARKS.md).
     v, f = capsule_mesh(BH_INNER_RADIUS, BH_INNER - 2 * BH_INNER_RADIUS, segments=FINGER_SEGMENTS, rings=FINGER_RINGS)
     v = [(x, y, z + BH_INNER_RADIUS) for x, y, z in v]
     write_obj(os.path.join(d, "meshes", "bh280_inner_link.obj"), [("inner", v, f)],

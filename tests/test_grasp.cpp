@@ -1,6 +1,7 @@
 // Landing -> grasp -> lift with exact pose knowledge, in Bullet. GraspLab does not yet grasp every
-// object in assets/objects (see README, "Where GraspLab falls short"); this suite asserts the ones
-// it does, so that a regression shows, and records the others' outcomes.
+// object in assets/objects (see README, "Where GraspLab falls short"): the shovel's landing ends
+// in sim_error from this launch (the simulation blows up during the landing; not yet traced).
+// This suite asserts the ones it grasps, so that a regression shows.
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <gtest/gtest.h>
 
@@ -50,19 +51,8 @@ TEST_P(PinchAndLift, TheObjectRisesWithTheHand) {
   EXPECT_GE(r.rise_m, 0.10) << GetParam() << " rose " << r.rise_m << " m";
 }
 
-INSTANTIATE_TEST_SUITE_P(ObjectsGraspedToday, PinchAndLift, ::testing::Values("pen", "marker", "maglite", "cellphone", "hammer"),
+INSTANTIATE_TEST_SUITE_P(ObjectsGraspedToday, PinchAndLift, ::testing::Values("pen", "marker", "maglite", "cellphone", "screwdriver", "hammer", "pipe"),
                          [](const ::testing::TestParamInfo<const char*>& info) { return std::string(info.param); });
-
-TEST(PinchAndLiftShortfall, TheScrewdriverSlipsInThePinch) {
-  // Launched with the grasp centre (the point equidistant from the fingertips) over its grasp
-  // site, the screwdriver is pinched and lifted but slips: it rises about 12 cm of the hand's
-  // 15 cm and lift_transport reports it dropped (README, "Where GraspLab falls short").
-  // Recorded, and bounded so that it cannot get worse unnoticed.
-  const PipelineResult r = pickUp("screwdriver", {{"mode", ParameterValue::of(std::string("pinch"))}});
-  RecordProperty("screwdriver_rise_mm", std::to_string(r.rise_m * 1e3));
-  EXPECT_EQ(r.grasp, "succeeded");
-  EXPECT_GE(r.rise_m, 0.05) << "the screwdriver rose " << r.rise_m << " m";
-}
 
 TEST(EnvelopAndLift, ThePipeIsEnclosedByTheFingersAndLifted) {
   // Paper Fig. 12: the pipe is enveloped. GraspLab's fingers close around it and lift it; they do

@@ -63,8 +63,16 @@
       <material name="bh_black"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><mesh filename="meshes/bh280_inner_link.obj"/></geometry>
+      <origin xyz="0 0 0.035" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.01" length="0.05"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 0.01" rpy="0 0 0"/>
+      <geometry><sphere radius="0.01"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 0.06" rpy="0 0 0"/>
+      <geometry><sphere radius="0.01"/></geometry>
     </collision>
     <contact>
       <material name="aluminium"/>
@@ -82,8 +90,16 @@
       <material name="bh_rubber"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0" rpy="-0.7330382858 0 0"/>
-      <geometry><mesh filename="meshes/bh280_outer_link.obj"/></geometry>
+      <origin xyz="0 0.01940478758 0.02155119994" rpy="-0.7330382858 0 0"/>
+      <geometry><cylinder radius="0.009" length="0.046"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0.004014783638 0.004458868953" rpy="0 0 0"/>
+      <geometry><sphere radius="0.009"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0.03479479153 0.03864353092" rpy="0 0 0"/>
+      <geometry><sphere radius="0.009"/></geometry>
     </collision>
     <contact>
       <material name="rubber"/>
@@ -121,8 +137,16 @@
       <material name="bh_black"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><mesh filename="meshes/bh280_inner_link.obj"/></geometry>
+      <origin xyz="0 0 0.035" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.01" length="0.05"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 0.01" rpy="0 0 0"/>
+      <geometry><sphere radius="0.01"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 0.06" rpy="0 0 0"/>
+      <geometry><sphere radius="0.01"/></geometry>
     </collision>
     <contact>
       <material name="aluminium"/>
@@ -140,8 +164,16 @@
       <material name="bh_rubber"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0" rpy="-0.7330382858 0 0"/>
-      <geometry><mesh filename="meshes/bh280_outer_link.obj"/></geometry>
+      <origin xyz="0 0.01940478758 0.02155119994" rpy="-0.7330382858 0 0"/>
+      <geometry><cylinder radius="0.009" length="0.046"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0.004014783638 0.004458868953" rpy="0 0 0"/>
+      <geometry><sphere radius="0.009"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0.03479479153 0.03864353092" rpy="0 0 0"/>
+      <geometry><sphere radius="0.009"/></geometry>
     </collision>
     <contact>
       <material name="rubber"/>
@@ -160,8 +192,16 @@
       <material name="bh_black"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><mesh filename="meshes/bh280_inner_link.obj"/></geometry>
+      <origin xyz="0 0 0.035" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.01" length="0.05"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 0.01" rpy="0 0 0"/>
+      <geometry><sphere radius="0.01"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0 0.06" rpy="0 0 0"/>
+      <geometry><sphere radius="0.01"/></geometry>
     </collision>
     <contact>
       <material name="aluminium"/>
@@ -179,8 +219,16 @@
       <material name="bh_rubber"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0" rpy="-0.7330382858 0 0"/>
-      <geometry><mesh filename="meshes/bh280_outer_link.obj"/></geometry>
+      <origin xyz="0 0.01940478758 0.02155119994" rpy="-0.7330382858 0 0"/>
+      <geometry><cylinder radius="0.009" length="0.046"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0.004014783638 0.004458868953" rpy="0 0 0"/>
+      <geometry><sphere radius="0.009"/></geometry>
+    </collision>
+    <collision>
+      <origin xyz="0 0.03479479153 0.03864353092" rpy="0 0 0"/>
+      <geometry><sphere radius="0.009"/></geometry>
     </collision>
     <contact>
       <material name="rubber"/>
