@@ -159,6 +159,13 @@ TEST(Materials, PairEntriesAndCombinationRule) {
   const MaterialTable& t = test::options().materials;
   EXPECT_DOUBLE_EQ(t.combine("rubber", "plastic").lateral_friction, 1.0);
   EXPECT_NEAR(t.combine("steel", "plastic").lateral_friction, std::sqrt(0.5 * 0.4), 1e-12);
+  // A rubber pad's torsional friction holds against any material, with or without a pair entry.
+  const double pad = t.material("rubber").spinning_friction;
+  EXPECT_GT(pad, 0.0);
+  EXPECT_DOUBLE_EQ(t.combine("rubber", "default").spinning_friction, pad);
+  EXPECT_DOUBLE_EQ(t.combine("rubber", "plastic").spinning_friction, pad);
+  EXPECT_LT(t.combine("rubber", "steel").spinning_friction, pad);  // the pair scales it by mu 0.75
+  EXPECT_DOUBLE_EQ(t.combine("steel", "plastic").spinning_friction, 0.0);
   EXPECT_THROW(MaterialTable::load(test::dataPath("bad_inputs/materials_unknown_key.toml")), InputError);
 }
 

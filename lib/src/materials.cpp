@@ -1,5 +1,6 @@
 #include "grasplab/materials.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <toml++/toml.h>
 
@@ -30,7 +31,9 @@ bool MaterialTable::hasPair(const std::string& a, const std::string& b) const {
 ContactCoefficients MaterialTable::combine(const ContactCoefficients& a, const ContactCoefficients& b) {
   ContactCoefficients c;
   c.lateral_friction = std::sqrt(a.lateral_friction * b.lateral_friction);
-  c.spinning_friction = std::sqrt(a.spinning_friction * b.spinning_friction);
+  // Torsional friction comes from the contact patch, whose size the softer body sets: a rubber
+  // pad resists twist against a rigid part that has none of its own.
+  c.spinning_friction = std::max(a.spinning_friction, b.spinning_friction);
   c.rolling_friction = std::sqrt(a.rolling_friction * b.rolling_friction);
   c.restitution = std::max(a.restitution, b.restitution);
   auto series = [](double x, double y) {

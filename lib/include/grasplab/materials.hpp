@@ -37,7 +37,8 @@ class MaterialTable {
   // Coefficients of a material; throws std::out_of_range for an unknown name.
   const ContactCoefficients& material(const std::string& name) const;
   // Coefficients for a contact between two materials: the pair entry if present, otherwise the
-  // geometric mean (friction), the maximum (restitution), and springs in series (stiffness: a
+  // geometric mean (lateral and rolling friction), the maximum (spinning friction: the softer
+  // body's patch; restitution), and springs in series (stiffness: a
   // rigid side leaves the other's stiffness; damping likewise) of the two.
   ContactCoefficients combine(const std::string& a, const std::string& b) const;
   // Combination of two already-resolved coefficient sets with no pair entry.
