@@ -1,7 +1,7 @@
-// Landing -> grasp -> lift with exact pose knowledge, in Bullet. GraspLab does not yet grasp every
-// object in assets/objects (see README, "Where GraspLab falls short"): the shovel's landing ends
-// in sim_error from this launch (the simulation blows up during the landing; not yet traced).
-// This suite asserts the ones it grasps, so that a regression shows.
+// Landing -> grasp -> lift with exact pose knowledge, in Bullet. GraspLab does not yet lift every
+// object in assets/objects (see README, "Where GraspLab falls short"): the shovel, lying along
+// the arm, reaches into the robot's base (refused), and lying across the table it is landed on
+// and grasped but its lift stalls. This suite asserts what works, so that a regression shows.
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <gtest/gtest.h>
 
@@ -16,8 +16,9 @@ struct PipelineResult {
   double peak_force_n = 0.0;  // fingertip normal force during the grasp, ground truth
 };
 
-PipelineResult pickUp(const std::string& object, const std::map<std::string, ParameterValue>& grasp_parameters) {
-  test::TableScene scene({}, object);
+PipelineResult pickUp(const std::string& object, const std::map<std::string, ParameterValue>& grasp_parameters,
+                      double object_yaw = 0.0) {
+  test::TableScene scene({}, object, object_yaw);
   scene.session->setPreshape(HandPreshape{0.0, {1.0, 1.0, 1.0}});  // the cup, for every object
   // Centre over the object's grasp site (or its COM), palm x along the site's x.
   const btTransform site = graspFrame(*scene.object);
@@ -53,6 +54,36 @@ TEST_P(PinchAndLift, TheObjectRisesWithTheHand) {
 
 INSTANTIATE_TEST_SUITE_P(ObjectsGraspedToday, PinchAndLift, ::testing::Values("pen", "marker", "maglite", "cellphone", "screwdriver", "hammer", "pipe"),
                          [](const ::testing::TestParamInfo<const char*>& info) { return std::string(info.param); });
+
+TEST(Shovel, LyingAlongTheArmItWouldBeInsideTheRobotsBase) {
+  // The 1 m shovel placed along x under the palm-down pose reaches into the WAM's base: a trial
+  // refuses that placement (plan_failed) instead of letting the solver throw the two apart.
+  test::TableScene along({}, "shovel", 0.0);
+  bool hits_base = false;
+  for (const ContactPoint& c : along.world->penetrations(along.object->index(), 1e-3))
+    hits_base |= c.body_b == along.robot->index() && along.robot->model().links[static_cast<std::size_t>(c.link_b)].name == "wam_base";
+  EXPECT_TRUE(hits_base);
+  test::TableScene across({}, "shovel", M_PI / 2);
+  EXPECT_TRUE(across.world->penetrations(across.object->index(), 1e-3).empty());
+}
+
+TEST(Shovel, LyingAcrossTheTableTheFingersLandAndCloseOnItsHandle) {
+  // The lift of the 1.65 kg shovel stalls (README, "Where GraspLab falls short"); landing and
+  // grasp from its natural pose work.
+  const PipelineResult r = pickUp("shovel", {{"mode", ParameterValue::of(std::string("pinch"))}}, M_PI / 2);
+  EXPECT_EQ(r.landing, "succeeded");
+  EXPECT_EQ(r.grasp, "succeeded");
+}
+
+TEST(Launch, APalmPoseThatPutsTheFingersIntoTheTableIsRefused) {
+  test::TableScene scene({}, "maglite");
+  scene.session->setPreshape(HandPreshape{0.0, {1.0, 1.0, 1.0}});
+  const btVector3 com = scene.object->multibody().getBasePos();
+  std::string why;
+  EXPECT_FALSE(scene.launch(btVector3(com.x() + 0.15, com.y(), 0.0), 0.0, btQuaternion::getIdentity(), -0.02, &why));
+  EXPECT_NE(why.find("inside 'table'"), std::string::npos) << why;
+  EXPECT_TRUE(scene.launch(btVector3(com.x(), com.y(), 0.0), 0.0, btQuaternion::getIdentity(), 0.03, &why)) << why;
+}
 
 TEST(EnvelopAndLift, ThePipeIsEnclosedByTheFingersAndLifted) {
   // Paper Fig. 12: the pipe is enveloped. GraspLab's fingers close around it and lift it; they do

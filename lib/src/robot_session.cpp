@@ -62,6 +62,21 @@ bool RobotSession::placePalm(const btTransform& palm_world, std::string* why) {
                     std::to_string(rot_error * 180.0 / M_PI) + " deg)";
     return false;
   }
+  // A launch that puts the arm or hand inside the object or the table is no launch: the solver
+  // would throw the two apart. Deeper than the collision margins' worth counts.
+  constexpr double kLaunchPenetrationM = 1e-3;
+  const std::vector<ContactPoint> deep = world_.penetrations(robot_.index(), kLaunchPenetrationM);
+  if (!deep.empty()) {
+    const ContactPoint& worst =
+        *std::min_element(deep.begin(), deep.end(), [](const ContactPoint& a, const ContactPoint& b) { return a.distance_m < b.distance_m; });
+    const Body& other = world_.body(worst.body_b);
+    if (why) {
+      *why = "the robot would start inside '" + other.name() + "' (" + robot_.model().links[static_cast<std::size_t>(worst.link_a)].name +
+             " " + std::to_string(-worst.distance_m * 1e3) + " mm into " +
+             other.model().links[static_cast<std::size_t>(worst.link_b)].name + ")";
+    }
+    return false;
+  }
   return true;
 }
 

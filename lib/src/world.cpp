@@ -445,6 +445,48 @@ std::vector<ContactPoint> World::contacts() const {
   return out;
 }
 
+std::vector<ContactPoint> World::penetrations(int body_index, double min_depth_m) const {
+  // Collects the points of one collider pair that lie deeper than the threshold.
+  struct DeepPoints : btCollisionWorld::ContactResultCallback {
+    double min_depth = 0.0;
+    std::vector<btManifoldPoint> points;
+    btScalar addSingleResult(btManifoldPoint& p, const btCollisionObjectWrapper*, int, int, const btCollisionObjectWrapper*,
+                             int, int) override {
+      if (p.getDistance() < -min_depth) points.push_back(p);
+      return 0;
+    }
+  };
+  std::vector<ContactPoint> out;
+  btCollisionWorld& cw = *impl_->world;
+  std::vector<btCollisionObject*> own, others;
+  for (const auto& col : impl_->colliders) {
+    const int info = col->getUserIndex();
+    if (info < 0) continue;
+    (impl_->collider_infos[static_cast<std::size_t>(info)].body == body_index ? own : others).push_back(col.get());
+  }
+  for (btCollisionObject* a : own) {
+    for (btCollisionObject* b : others) {
+      DeepPoints deep;
+      deep.min_depth = min_depth_m;
+      cw.contactPairTest(a, b, deep);
+      const ColliderInfo& ia = impl_->collider_infos[static_cast<std::size_t>(a->getUserIndex())];
+      const ColliderInfo& ib = impl_->collider_infos[static_cast<std::size_t>(b->getUserIndex())];
+      for (const btManifoldPoint& p : deep.points) {
+        ContactPoint c;
+        c.body_a = ia.body;
+        c.link_a = ia.model_link;
+        c.body_b = ib.body;
+        c.link_b = ib.model_link;
+        c.position_on_b = p.getPositionWorldOnB();
+        c.normal_on_b = p.m_normalWorldOnB;
+        c.distance_m = p.getDistance();
+        out.push_back(c);
+      }
+    }
+  }
+  return out;
+}
+
 // ------------------------------------------------------------------------------------------ Body
 
 void Body::ensureKinematics() const {

@@ -135,6 +135,12 @@ class World {
   // Contact points between bodies (and between links of one body) after the last step.
   std::vector<ContactPoint> contacts() const;
 
+  // Where body `body_index`'s colliders penetrate another body's deeper than `min_depth_m` (m)
+  // in the current poses, found by direct pair tests that leave the world's contact caches alone
+  // (a set-up check: a launch pose that puts the robot inside the object). body_a is `body_index`;
+  // distance_m is negative.
+  std::vector<ContactPoint> penetrations(int body_index, double min_depth_m) const;
+
   const PhysicsSettings& settings() const { return settings_; }
   btMultiBodyDynamicsWorld& bullet();
 
