@@ -254,15 +254,18 @@ steps = [
   return spec;
 }
 
-// At zero error the baseline plans every trial, closes its fingers on the Maglite and lifts it
-// in at least one of the four seeded trials (2 of 4 today: trials 0 and 2; about 60-70% in the
-// studies, below the issue's 80%: README, "Compliant versus geometric").
-TEST(GeometricBaseline, PlansEveryTrialAndClosesOnTheMagliteAtZeroError) {
+// At zero error the baseline plans every trial, closes its fingers on the object and lifts it
+// (lift only, no release) in most of four seeded trials. Today 3 of 4 for each (Maglite trials 0,
+// 2, 3; hammer 0-2), since the fingers close along one trajectory and reach their planned
+// contacts together (before, each finger closed at the same speed and the first to arrive pushed
+// the object: Maglite 2 of 4, the hammer none); in the studies see README, "Compliant versus
+// geometric".
+int baselineLifts(const std::string& object) {
   const PluginRegistry registry({GRASPLAB_BUILT_PLUGIN_DIR});
-  const CompiledStudy study = compileStudy(baselineStudy("maglite", ""), registry);
-  ASSERT_EQ(study.planners.size(), 1u);
+  const CompiledStudy study = compileStudy(baselineStudy(object, ""), registry);
+  EXPECT_EQ(study.planners.size(), 1u);
   const std::vector<Condition> conditions = expandConditions(study);
-  ASSERT_EQ(conditions.size(), 1u);
+  EXPECT_EQ(conditions.size(), 1u);
   int successes = 0;
   for (int t = 0; t < conditions[0].trials; ++t) {
     const TrialRecord r = runTrial(study, conditions[0], t);
@@ -272,16 +275,27 @@ TEST(GeometricBaseline, PlansEveryTrialAndClosesOnTheMagliteAtZeroError) {
       if (k == "geometric_grasp.plan_quality") quality = v;
       if (k == "geometric_grasp.fingers_on_object") on_object = v;
     }
-    std::printf("trial %d: %s (%s) plan quality %.4f, fingers on object %g, rise %.3f m\n", t, r.outcome.c_str(), r.reason.c_str(), quality,
-                on_object, r.object_rise_m);
+    std::printf("%s trial %d: %s (%s) plan quality %.4f, fingers on object %g, rise %.3f m\n", object.c_str(), t, r.outcome.c_str(),
+                r.reason.c_str(), quality, on_object, r.object_rise_m);
     EXPECT_NE(r.outcome, "plan_failed") << r.reason;
     EXPECT_EQ(found, 1.0);
     EXPECT_GT(quality, 0.0);
     EXPECT_GE(on_object, 2.0) << "the fingers did not close on the object";
     successes += r.outcome == "success" ? 1 : 0;
   }
-  RecordProperty("successes_of_4", successes);
-  EXPECT_GE(successes, 1) << "the baseline lifted the Maglite in none of the seeded zero-error trials";
+  return successes;
+}
+
+TEST(GeometricBaseline, PlansEveryTrialAndLiftsTheMagliteAtZeroError) {
+  const int lifts = baselineLifts("maglite");
+  RecordProperty("successes_of_4", lifts);
+  EXPECT_GE(lifts, 2) << "the baseline lifted the Maglite in fewer than 2 of the 4 seeded zero-error trials";
+}
+
+TEST(GeometricBaseline, PlansEveryTrialAndLiftsTheHammerAtZeroError) {
+  const int lifts = baselineLifts("hammer");
+  RecordProperty("successes_of_4", lifts);
+  EXPECT_GE(lifts, 2) << "the baseline lifted the hammer in fewer than 2 of the 4 seeded zero-error trials";
 }
 
 // Perceived 1 cm inside the table (a table-height error): the plan fails, the trial is plan_failed.

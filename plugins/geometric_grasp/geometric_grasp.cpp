@@ -54,7 +54,10 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
         real("reach_tolerance_rad", 0.03, 0.001, 0.5, "rad", "... and this angle"),
         real("move_timeout_s", 8.0, 0.1, 60.0, "s", "a waypoint not reached in this long is given up and the next phase starts"),
         real("close_overshoot_rad", 0.3, 0.0, 1.5, "rad", "finger targets lie this far past the planned contact angles"),
-        real("close_step_rad", 0.03, 0.005, 2.5, "rad", "fingers close through waypoints this far apart (each sent when the finger reached the last)"),
+        real("close_step_rad", 0.03, 0.005, 2.5, "rad", "fingers close through waypoints this far apart (each sent when the finger reached the last; without synchronized_closing)"),
+        grasplab::plugin::boolean("synchronized_closing", true,
+                                  "close along one joint-space trajectory so that every finger reaches its planned contact at the same time (false: each at the same speed)"),
+        real("closing_speed_radps", 0.75, 0.05, 5.0, "rad/s", "inner-joint speed of the finger with the farthest to go, with synchronized_closing"),
         real("strain_threshold_counts", 400, 1, 4000, "counts", "a finger stops where |S - S_ref| exceeds this (S_ref: before closing)"),
         real("closing_torque_nm", 0.45, 0.05, 1.5, "N m",
              "inner-joint torque ceiling while a finger closes toward its contact (as compliant_grasp: below the 0.6 N m TorqueSwitch breakaway)"),
@@ -100,6 +103,8 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
     move_timeout_ = p.get("move_timeout_s");
     overshoot_ = p.get("close_overshoot_rad");
     close_step_ = p.get("close_step_rad");
+    synchronized_ = p.get("synchronized_closing") != 0.0;
+    closing_speed_ = p.get("closing_speed_radps");
     threshold_ = p.get("strain_threshold_counts");
     torque_ = p.get("grasp_torque_nm");
     closing_torque_ = p.get("closing_torque_nm");
@@ -156,8 +161,13 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
             stopped_[i] = false;
             contact_time_[i] = -1.0;
             final_[i] = std::min(2.44, plan_.finger_inner_rad[i] + overshoot_);
-            target_[i] = std::min(final_[i], frame.fingerInner(f) + close_step_);
+            start_[i] = frame.fingerInner(f);
+            target_[i] = synchronized_ ? start_[i] : std::min(final_[i], frame.fingerInner(f) + close_step_);
           }
+          // One trajectory for the hand: the finger with the farthest to go sets its duration.
+          double farthest = 0.0;
+          for (std::size_t i = 0; i < 3; ++i) farthest = std::max(farthest, plan_.finger_inner_rad[i] - start_[i]);
+          closing_duration_ = std::max(farthest, 0.0) / closing_speed_;
           command.fingerTorqueLimits({closing_torque_, closing_torque_, closing_torque_});
           command.fingerTargets(target_);
         }
@@ -178,7 +188,15 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
             target_[i] = squeeze_together_ ? frame.fingerInner(f) : std::min(2.44, frame.fingerInner(f) + squeeze_);
             torque_changed = torque_changed || !squeeze_together_;
           }
-          if (!stopped_[i] && there && target_[i] < final_[i]) target_[i] = std::min(final_[i], target_[i] + close_step_);
+          if (!stopped_[i] && synchronized_) {
+            // The planned contact at closing_duration_, the overshoot past it at the same pace.
+            const double contact = plan_.finger_inner_rad[i];
+            const double s = closing_duration_ > 0.0 ? (t - phase_start_) / closing_duration_ : 1.0;
+            target_[i] = std::min(final_[i], start_[i] + (contact - start_[i]) * s);
+            if (s >= 1.0) target_[i] = std::min(final_[i], contact + (t - phase_start_ - closing_duration_) * closing_speed_);
+          } else if (!stopped_[i] && there && target_[i] < final_[i]) {
+            target_[i] = std::min(final_[i], target_[i] + close_step_);
+          }
           settled = settled && (stopped_[i] || (there && target_[i] >= final_[i]));
         }
         if (settled && !squeezing_) {
@@ -245,7 +263,9 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
   double move_speed_ = 0.08, approach_speed_ = 0.03;
   double move_timeout_ = 8.0, overshoot_ = 0.3, close_step_ = 0.03, threshold_ = 400, torque_ = 0.7, squeeze_ = 0.3, timeout_ = 40.0;
   double closing_torque_ = 0.45, squeeze_time_ = 0.3, squeeze_start_ = 0.0;
-  bool stop_when_blocked_ = false, squeeze_together_ = false, squeezing_ = false;
+  bool stop_when_blocked_ = false, squeeze_together_ = false, squeezing_ = false, synchronized_ = true;
+  double closing_speed_ = 0.75, closing_duration_ = 0.0;
+  std::array<double, 3> start_{};
   std::array<int, 3> strain_ref_{};
   std::array<bool, 3> stopped_{};
   std::array<double, 3> contact_time_{}, target_{}, final_{};

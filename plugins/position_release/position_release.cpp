@@ -1,12 +1,16 @@
 // position_release: the release of a geometric pipeline ("open in place"). The hand, holding the
 // object where the carry ended, moves straight down by a planned distance with position control
 // (no force feedback: the place height comes from the plan, for example the lift height), opens
-// the fingers there, and retracts straight up.
+// the fingers there, and retracts straight up. The planned descent is cut short where the hand's
+// current configuration (fingertips from the finger encoders) would bring a fingertip closer to
+// the perceived table than `tip_clearance_m`: a planner checks the place pose against the table
+// with the hand as it is, not as it was at the grasp.
 #include <grasplab/pose_servo.hpp>
 #include <grasplab/primitive.hpp>
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace {
 
@@ -26,9 +30,11 @@ class PositionRelease final : public grasplab::plugin::Primitive {
         real("position_gain_per_s", 4.0, 0.1, 50.0, "1/s", "palm velocity per metre of position error"),
         real("open_inner_rad", 0.8, 0.0, 2.4, "rad", "inner-joint angle the fingers open to"),
         real("retract_m", 0.05, 0.0, 0.5, "m", "straight up after opening"),
+        real("tip_clearance_m", 0.012, -0.05, 0.2, "m",
+             "the descent stops where the lowest fingertip centre would be this far above the perceived table (BH8-280 tip radius 9 mm + 3 mm)"),
         real("timeout_s", 20.0, 0.1, 300.0, "s", "fails with timeout after this long"),
     };
-    i.sensor_channels = GRASPLAB_SENSE_JOINTS | GRASPLAB_SENSE_HAND_POSE;
+    i.sensor_channels = GRASPLAB_SENSE_JOINTS | GRASPLAB_SENSE_HAND_POSE | GRASPLAB_SENSE_PERCEPTION;
     i.command_channels = GRASPLAB_COMMAND_HAND_TWIST | GRASPLAB_COMMAND_FINGER_TARGETS;
     return i;
   }
@@ -40,11 +46,21 @@ class PositionRelease final : public grasplab::plugin::Primitive {
     servo_.reach_m = 0.002;
     open_ = p.get("open_inner_rad");
     retract_ = p.get("retract_m");
+    tip_clearance_ = p.get("tip_clearance_m");
     timeout_ = p.get("timeout_s");
   }
 
   void start(const grasplab::plugin::SensorFrame& frame) override {
-    place_ = frame.palmPose().translation() - Vec3(0, 0, descent_);
+    // How far the hand may go down (world -z) before a fingertip centre comes within
+    // tip_clearance_ of the perceived table plane.
+    const Eigen::Isometry3d palm = frame.palmPose();
+    const Vec3 n = frame.surfaceNormal().normalized();
+    double lowest = std::numeric_limits<double>::infinity();
+    for (int f = 0; f < 3; ++f) lowest = std::min(lowest, (palm * frame.fingertip(f) - frame.surfacePoint()).dot(n));
+    double descent = descent_;
+    if (n.z() > 1e-6 && std::isfinite(lowest)) descent = std::clamp((lowest - tip_clearance_) / n.z(), 0.0, descent_);
+    planned_descent_ = descent;
+    place_ = palm.translation() - Vec3(0, 0, descent);
     away_ = place_ + Vec3(0, 0, retract_);
     phase_ = Phase::Lower;
   }
@@ -69,7 +85,7 @@ class PositionRelease final : public grasplab::plugin::Primitive {
       case Phase::Retract:
         if (servo_.moveTo(frame, away_, command)) {
           command.handTwist(Vec3::Zero(), Vec3::Zero(), grasplab::plugin::TwistFrame::World);
-          return grasplab::plugin::Status::succeeded().metric("release_duration_s", t);
+          return grasplab::plugin::Status::succeeded().metric("release_duration_s", t).metric("release_descent_m", planned_descent_);
         }
         break;
     }
@@ -83,7 +99,7 @@ class PositionRelease final : public grasplab::plugin::Primitive {
 
   Phase phase_ = Phase::Lower;
   grasplab::plugin::PoseServo servo_;
-  double descent_ = 0.15, open_ = 0.8, retract_ = 0.05, timeout_ = 20, open_since_ = 0;
+  double descent_ = 0.15, open_ = 0.8, retract_ = 0.05, timeout_ = 20, open_since_ = 0, tip_clearance_ = 0.012, planned_descent_ = 0.0;
   Vec3 place_ = Vec3::Zero(), away_ = Vec3::Zero();
 };
 
