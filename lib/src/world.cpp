@@ -120,6 +120,19 @@ class ContactMaterialWorld : public btMultiBodyDynamicsWorld {
 
 btVector3 toVector(const std::array<double, 3>& a) { return btVector3(a[0], a[1], a[2]); }
 
+// A manifold point between the colliders described by `a` and `b`, without its force.
+ContactPoint contactPointOf(const ColliderInfo& a, const ColliderInfo& b, const btManifoldPoint& p) {
+  ContactPoint c;
+  c.body_a = a.body;
+  c.link_a = a.model_link;
+  c.body_b = b.body;
+  c.link_b = b.model_link;
+  c.position_on_b = p.getPositionWorldOnB();
+  c.normal_on_b = p.m_normalWorldOnB;
+  c.distance_m = p.getDistance();
+  return c;
+}
+
 }  // namespace
 
 struct World::Impl {
@@ -218,11 +231,14 @@ World::World(const PhysicsSettings& settings, const MaterialTable& materials)
   info.m_frictionERP = settings.friction_erp;
   info.m_linearSlop = settings.linear_slop_m;
   info.m_warmstartingFactor = settings.warmstarting_factor;
+  info.m_articulatedWarmstartingFactor = settings.warmstarting_factor;
   info.m_timeStep = settings.time_step_s;
   // Two friction directions per contact: with one, Bullet picks the direction from rigid-body
   // velocities only, which multibodies do not have, so a multibody would get a fixed arbitrary
   // direction and slide freely along the other. No friction anchors (they spin round objects up).
+  // Multibody contacts are warm-started only with SOLVER_USE_ARTICULATED_WARMSTARTING.
   info.m_solverMode = SOLVER_USE_WARMSTARTING | SOLVER_SIMD | SOLVER_USE_2_FRICTION_DIRECTIONS;
+  if (settings.warmstarting_factor > 0.0) info.m_solverMode |= SOLVER_USE_ARTICULATED_WARMSTARTING;
 }
 
 World::~World() {
@@ -430,14 +446,7 @@ std::vector<ContactPoint> World::contacts() const {
     const ColliderInfo& b = impl_->collider_infos[static_cast<std::size_t>(ib)];
     for (int k = 0; k < m->getNumContacts(); ++k) {
       const btManifoldPoint& p = m->getContactPoint(k);
-      ContactPoint c;
-      c.body_a = a.body;
-      c.link_a = a.model_link;
-      c.body_b = b.body;
-      c.link_b = b.model_link;
-      c.position_on_b = p.getPositionWorldOnB();
-      c.normal_on_b = p.m_normalWorldOnB;
-      c.distance_m = p.getDistance();
+      ContactPoint c = contactPointOf(a, b, p);
       c.normal_force_n = p.getAppliedImpulse() / settings_.time_step_s;
       out.push_back(c);
     }
@@ -471,17 +480,7 @@ std::vector<ContactPoint> World::penetrations(int body_index, double min_depth_m
       cw.contactPairTest(a, b, deep);
       const ColliderInfo& ia = impl_->collider_infos[static_cast<std::size_t>(a->getUserIndex())];
       const ColliderInfo& ib = impl_->collider_infos[static_cast<std::size_t>(b->getUserIndex())];
-      for (const btManifoldPoint& p : deep.points) {
-        ContactPoint c;
-        c.body_a = ia.body;
-        c.link_a = ia.model_link;
-        c.body_b = ib.body;
-        c.link_b = ib.model_link;
-        c.position_on_b = p.getPositionWorldOnB();
-        c.normal_on_b = p.m_normalWorldOnB;
-        c.distance_m = p.getDistance();
-        out.push_back(c);
-      }
+      for (const btManifoldPoint& p : deep.points) out.push_back(contactPointOf(ia, ib, p));
     }
   }
   return out;

@@ -18,7 +18,12 @@ struct PhysicsSettings {
   double contact_erp = 0.08;                 // error reduction for contact penetration (erp2)
   double friction_erp = 0.2;                 // error reduction for friction anchors
   double linear_slop_m = 1e-5;               // m; penetration allowed before correction
-  double warmstarting_factor = 0.1;          // fraction of the last impulse reused
+  // Fraction of each contact's last impulse that starts the next step's solve (Bullet's
+  // warm starting, applied to multibody contacts too). 0: every solve starts from zero, as
+  // GraspLab has always simulated (until 2026-12-16 this field was 0.1 but reached only rigid
+  // bodies, of which GraspLab has none). 0.85 (Bullet's default) leaves the carry's solves at
+  // the 50-iteration cap all the same (BENCHMARKS.md) and moves outcomes.
+  double warmstarting_factor = 0.0;
 
   // --- Collision
   double collision_margin_m = 0.001;         // m; shapes are shrunk by it so outer sizes hold
