@@ -22,7 +22,7 @@ class PositionRelease final : public grasplab::plugin::Primitive {
     using grasplab::plugin::real;
     grasplab::plugin::PrimitiveInfo i;
     i.name = "position_release";
-    i.version = "1.0.0";
+    i.version = "1.1.0";
     i.description = "Open-in-place release: lower by a planned distance with position control, open, retract";
     i.parameters = {
         real("descent_m", 0.15, 0.0, 1.0, "m", "straight down (world -z) before opening; set it to the lift height to put the object back at its height"),
