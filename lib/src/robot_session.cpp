@@ -63,9 +63,8 @@ bool RobotSession::placePalm(const btTransform& palm_world, std::string* why) {
     return false;
   }
   // A launch that puts the arm or hand inside the object or the table is no launch: the solver
-  // would throw the two apart. Deeper than the collision margins' worth counts.
-  constexpr double kLaunchPenetrationM = 1e-3;
-  const std::vector<ContactPoint> deep = world_.penetrations(robot_.index(), kLaunchPenetrationM);
+  // would throw the two apart. Deeper than the collision margin counts.
+  const std::vector<ContactPoint> deep = world_.penetrations(robot_.index(), world_.settings().collision_margin_m);
   if (!deep.empty()) {
     const ContactPoint& worst =
         *std::min_element(deep.begin(), deep.end(), [](const ContactPoint& a, const ContactPoint& b) { return a.distance_m < b.distance_m; });

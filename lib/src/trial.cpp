@@ -37,9 +37,6 @@ namespace {
 
 namespace fs = std::filesystem;
 
-// m; deeper overlaps between the placed object and the robot than the collision margins allow.
-constexpr double kPlacementPenetrationM = 1e-3;
-
 SourceLocation specLocation(const ExperimentSpec& spec, const SourceLocation& where, const std::string& element) {
   SourceLocation w = where;
   if (w.file.empty()) w.file = spec.source_file.empty() ? "<experiment>" : spec.source_file;
@@ -413,8 +410,9 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
   for (std::size_t k = 0; k < start.size(); ++k)
     robot.resetJointPosition(robot.model().links[static_cast<std::size_t>(arm_links[k] + 1)].parent_joint, start[k]);
   // A placement that puts the object into the robot (a long object whose end reaches the arm's
-  // base) cannot be simulated honestly: the solver would throw the two apart.
-  for (const ContactPoint& c : world.penetrations(object.index(), kPlacementPenetrationM)) {
+  // base) cannot be simulated honestly: the solver would throw the two apart. Deeper than the
+  // collision margin counts.
+  for (const ContactPoint& c : world.penetrations(object.index(), world.settings().collision_margin_m)) {
     if (c.body_b != robot.index()) continue;
     finish("plan_failed", "placement: the object would lie " + std::to_string(-c.distance_m * 1e3) + " mm inside the robot's '" +
                               robot.model().links[static_cast<std::size_t>(c.link_b)].name + "'");

@@ -167,7 +167,7 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
           // One trajectory for the hand: the finger with the farthest to go sets its duration.
           double farthest = 0.0;
           for (std::size_t i = 0; i < 3; ++i) farthest = std::max(farthest, plan_.finger_inner_rad[i] - start_[i]);
-          closing_duration_ = std::max(farthest, 0.0) / closing_speed_;
+          closing_duration_ = farthest / closing_speed_;
           command.fingerTorqueLimits({closing_torque_, closing_torque_, closing_torque_});
           command.fingerTargets(target_);
         }
@@ -189,11 +189,12 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
             torque_changed = torque_changed || !squeeze_together_;
           }
           if (!stopped_[i] && synchronized_) {
-            // The planned contact at closing_duration_, the overshoot past it at the same pace.
+            // The planned contact at closing_duration_, then on past it at closing_speed_.
             const double contact = plan_.finger_inner_rad[i];
-            const double s = closing_duration_ > 0.0 ? (t - phase_start_) / closing_duration_ : 1.0;
-            target_[i] = std::min(final_[i], start_[i] + (contact - start_[i]) * s);
-            if (s >= 1.0) target_[i] = std::min(final_[i], contact + (t - phase_start_ - closing_duration_) * closing_speed_);
+            const double elapsed = t - phase_start_;
+            const double along = elapsed < closing_duration_ ? start_[i] + (contact - start_[i]) * (elapsed / closing_duration_)
+                                                             : contact + (elapsed - closing_duration_) * closing_speed_;
+            target_[i] = std::min(final_[i], along);
           } else if (!stopped_[i] && there && target_[i] < final_[i]) {
             target_[i] = std::min(final_[i], target_[i] + close_step_);
           }

@@ -57,10 +57,8 @@ class PositionRelease final : public grasplab::plugin::Primitive {
     const Vec3 n = frame.surfaceNormal().normalized();
     double lowest = std::numeric_limits<double>::infinity();
     for (int f = 0; f < 3; ++f) lowest = std::min(lowest, (palm * frame.fingertip(f) - frame.surfacePoint()).dot(n));
-    double descent = descent_;
-    if (n.z() > 1e-6 && std::isfinite(lowest)) descent = std::clamp((lowest - tip_clearance_) / n.z(), 0.0, descent_);
-    planned_descent_ = descent;
-    place_ = palm.translation() - Vec3(0, 0, descent);
+    planned_descent_ = n.z() > 1e-6 ? std::clamp((lowest - tip_clearance_) / n.z(), 0.0, descent_) : descent_;
+    place_ = palm.translation() - Vec3(0, 0, planned_descent_);
     away_ = place_ + Vec3(0, 0, retract_);
     phase_ = Phase::Lower;
   }

@@ -51,7 +51,8 @@ class RobotSession {
   // --- Set-up before a trial starts (these place the robot; never call them during a trial).
   // Puts the palm frame at `palm_world` by inverse kinematics from the current joints; returns
   // false (with the reason in *why) when out of reach or when the robot, in its current finger
-  // pre-shape, would start more than 1 mm inside another body (the object or the table).
+  // pre-shape, would start deeper inside another body (the object or the table) than the collision margin
+  // (PhysicsSettings::collision_margin_m, 1 mm).
   bool placePalm(const btTransform& palm_world, std::string* why = nullptr);
   void setPreshape(const HandPreshape& preshape);
 
