@@ -1,10 +1,14 @@
 // compliant_release: force-compliant object release (Kazemi et al. 2012, Section V-C).
 //
-// The hand, holding the object above the surface, moves down along its palm normal until the
-// wrist force shows the surface (the object meeting it: the push along the palm normal passes
-// the contact level F_r), and opens the fingers along their waypoints while the hand complies
-// with F_d = F - F_r (v = K_fp * deadband(-F_d)), holding the push at that level so that opening
-// neither presses the object into the surface nor lifts it. Then it retracts.
+// The hand, holding the object above the surface, moves down along the perceived surface normal
+// (position-held across it) until the wrist force shows the surface: the push along the normal
+// passes the contact level F_r. The grip then eases (the fingers' torque ceiling ramps from the
+// grasp's squeeze to a light press, the targets just past where the fingers are), so that an
+// object the squeeze held up in the fingers slides down onto the surface rather than dropping,
+// while the hand holds the push at F_r. Then the fingers open along their waypoints while the
+// hand complies with F_d = F - F_r' (v = K_fp * deadband(-F_d), F_r' recorded when the opening
+// starts, with the object's weight on the surface): a curled fingertip that moves down as it
+// opens lifts the hand instead of jamming. Then it retracts.
 #include <grasplab/compliance.hpp>
 #include <grasplab/primitive.hpp>
 
@@ -21,22 +25,31 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
     using grasplab::plugin::real;
     grasplab::plugin::PrimitiveInfo i;
     i.name = "compliant_release";
-    i.version = "1.0.0";
+    i.version = "1.1.0";
     i.description = "Force-compliant release of a held object onto the support surface";
     i.parameters = {
-        real("descend_speed_mps", 0.02, 0.001, 0.2, "m/s", "palm-normal speed while looking for the surface"),
+        real("descend_speed_mps", 0.02, 0.001, 0.2, "m/s", "speed along the surface normal while looking for the surface"),
         real("max_comply_speed_mps", 0.005, 0.0, 0.2, "m/s", "limit on the compliant velocity while the fingers open"),
-        real("open_deadband_n", 8.0, 0.0, 30.0, "N", "while opening, F - F_r within this moves nothing (the object's weight passing to the surface)"),
+        real("loosen_deadband_n", 8.0, 0.0, 30.0, "N", "while the grip eases, F - F_r within this moves nothing (the object's weight passing to the surface)"),
+        real("open_deadband_n", 2.0, 0.0, 30.0, "N",
+             "while opening, F - F_r' within this moves nothing (F_r' recorded when the opening starts; a tip opening against the surface lifts the hand)"),
         real("contact_force_n", 3.0, 0.1, 30.0, "N", "push along the palm normal that signals the surface (1.5 N fired on the carried load swinging, opening the hand in the air)"),
         real("max_descent_m", 0.25, 0.01, 1.0, "m", "release_failed when no surface within this"),
         real("open_inner_rad", 0.8, 0.0, 2.4, "rad", "inner-joint angle the fingers open to"),
         real("waypoint_step_rad", 0.02, 0.005, 1.0, "rad", "spacing of the opening waypoints"),
-        real("retract_m", 0.05, 0.0, 0.5, "m", "palm-normal retreat after opening"),
+        real("grip_torque_nm", 0.7, 0.0, 1.5, "N m", "finger torque ceiling the grip starts from when the surface is found (the grasp's squeeze)"),
+        real("loosen_torque_nm", 0.1, 0.0, 1.5, "N m", "finger torque ceiling the grip eases to before the fingers open"),
+        real("loosen_time_s", 1.0, 0.0, 10.0, "s", "time over which the grip eases (0: open at once)"),
+        real("loosen_squeeze_rad", 0.05, 0.0, 1.0, "rad", "while easing, finger targets lie this far past the angles at surface contact, so the fingers keep pressing"),
+        real("open_torque_nm", 0.45, 0.05, 1.5, "N m", "finger torque ceiling while opening"),
+        real("lateral_gain_per_s", 2.0, 0.0, 20.0, "1/s",
+             "on the way down the hand holds the point above which the release started: velocity across the surface normal per metre of drift"),
+        real("retract_m", 0.05, 0.0, 0.5, "m", "retreat along the surface normal after opening"),
         real("timeout_s", 20.0, 0.1, 300.0, "s", "fails with timeout after this long"),
     };
     for (auto& c : grasplab::plugin::complianceParameters()) i.parameters.push_back(c);
-    i.sensor_channels = GRASPLAB_SENSE_WRIST_FT | GRASPLAB_SENSE_JOINTS | GRASPLAB_SENSE_HAND_POSE;
-    i.command_channels = GRASPLAB_COMMAND_HAND_TWIST | GRASPLAB_COMMAND_FINGER_TARGETS;
+    i.sensor_channels = GRASPLAB_SENSE_WRIST_FT | GRASPLAB_SENSE_JOINTS | GRASPLAB_SENSE_HAND_POSE | GRASPLAB_SENSE_PERCEPTION;
+    i.command_channels = GRASPLAB_COMMAND_HAND_TWIST | GRASPLAB_COMMAND_FINGER_TARGETS | GRASPLAB_COMMAND_FINGER_TORQUE;
     return i;
   }
 
@@ -44,12 +57,19 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
     descend_ = p.get("descend_speed_mps");
     max_comply_ = p.get("max_comply_speed_mps");
     open_deadband_ = p.get("open_deadband_n");
+    loosen_deadband_ = p.get("loosen_deadband_n");
     contact_ = p.get("contact_force_n");
     max_descent_ = p.get("max_descent_m");
     open_ = p.get("open_inner_rad");
     step_ = p.get("waypoint_step_rad");
+    grip_torque_ = p.get("grip_torque_nm");
+    loosen_torque_ = p.get("loosen_torque_nm");
+    loosen_time_ = p.get("loosen_time_s");
+    loosen_squeeze_ = p.get("loosen_squeeze_rad");
+    open_torque_ = p.get("open_torque_nm");
     compliance_.configure(p);
     retract_ = p.get("retract_m");
+    lateral_gain_ = p.get("lateral_gain_per_s");
     timeout_ = p.get("timeout_s");
   }
 
@@ -62,23 +82,54 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
   }
 
   grasplab::plugin::Status update(const grasplab::plugin::SensorFrame& frame, double dt, grasplab::plugin::Command& command) override {
-    const Vec3 n(0, 0, 1);
-    const Vec3 palm = frame.palmPose().translation();
-    // The push on the surface along the palm normal, against the free-air reading at the start.
+    // Down along the perceived surface normal, in the palm frame (not the palm normal: after a
+    // grasp the palm can be tilted several degrees, and descending along it would carry the object
+    // sideways before it is set down).
+    const Eigen::Isometry3d palm_pose = frame.palmPose();
+    const Vec3 up = frame.surfaceNormal().normalized();
+    const Vec3 n = palm_pose.linear().transpose() * -up;
+    const Vec3 palm = palm_pose.translation();
+    // On the way down the hand is position-held across the normal (the arm's velocity tracking
+    // under the carried load otherwise drifts: 14 mm over a 13 cm descent in a traced hammer
+    // release). Not once the fingers are on the surface, where their push moves the hand (Table I
+    // on 2026-12-16: 17 of 89 with the hold on the way down only, 14 of 89 with it throughout).
+    Vec3 drift = palm - start_pos_;
+    drift -= up * drift.dot(up);
+    const Vec3 hold = palm_pose.linear().transpose() * (-lateral_gain_ * drift);
+    // The push on the surface along its normal, against the free-air reading at the start.
     const double f_n = (frame.wristForcePalm() - start_force_).dot(n);
     const double push = compliance_.filter(f_n, dt);
     switch (phase_) {
       case Phase::Descend:
         if (push > contact_) {
-          phase_ = Phase::Open;
+          phase_ = Phase::Loosen;
           contact_time_ = frame.time();
           contact_push_ = push;  // F_r: the reading at the initial contact
+          for (int f = 0; f < 3; ++f)
+            waypoint_[static_cast<std::size_t>(f)] = std::min(kClosedInnerRad, frame.fingerInner(f) + loosen_squeeze_);
+          command.fingerTargets(waypoint_);
           command.handTwist(Vec3::Zero(), Vec3::Zero());
           break;
         }
         if ((palm - start_pos_).norm() > max_descent_) return grasplab::plugin::Status::failed("release_failed");
-        command.handTwist(descend_ * n, Vec3::Zero());
+        command.handTwist(descend_ * n + hold, Vec3::Zero());
         break;
+      case Phase::Loosen: {
+        // The grip eases from the squeeze to a light press, so that an object held up in the
+        // fingers by the squeeze slides down onto the surface instead of dropping when they open.
+        const double s = loosen_time_ > 0 ? std::min(1.0, (frame.time() - contact_time_) / loosen_time_) : 1.0;
+        const double torque = grip_torque_ + (loosen_torque_ - grip_torque_) * s;
+        command.fingerTorqueLimits({torque, torque, torque});
+        command.fingerTargets(waypoint_);
+        command.handTwist(compliance_.velocity(contact_push_, loosen_deadband_, max_comply_) * n, Vec3::Zero());
+        if (s >= 1.0) {
+          phase_ = Phase::Open;
+          open_push_ = push;  // F_r': the object's weight now on the surface
+          command.fingerTorqueLimits({open_torque_, open_torque_, open_torque_});
+          for (int f = 0; f < 3; ++f) waypoint_[static_cast<std::size_t>(f)] = frame.fingerInner(f);
+        }
+        break;
+      }
       case Phase::Open: {
         bool all_there = true, all_open = true;
         for (int f = 0; f < 3; ++f) {
@@ -89,10 +140,10 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
         if (all_there && !all_open)
           for (double& w : waypoint_) w = std::max(open_, w - step_);
         command.fingerTargets(waypoint_);
-        // Comply with the surface: hold the push at the contact level (F_d = F - F_r with F_r
-        // taken as the reading at the contact threshold), neither pressing the object in nor
-        // lifting it while the fingers let go.
-        command.handTwist(compliance_.velocity(contact_push_, open_deadband_, max_comply_) * n, Vec3::Zero());
+        // Comply with the surface: hold the push at its level when the opening started (F_d =
+        // F - F_r'), neither pressing the object in nor lifting it while the fingers let go; a
+        // curled fingertip that moves down as it opens pushes the hand up instead of jamming.
+        command.handTwist(compliance_.velocity(open_push_, open_deadband_, max_comply_) * n, Vec3::Zero());
         if (all_open) {
           phase_ = Phase::Retract;
           retract_from_ = palm;
@@ -113,10 +164,12 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
   }
 
  private:
-  enum class Phase { Descend, Open, Retract };
+  static constexpr double kClosedInnerRad = 2.44;  // BH8-280 inner joint fully closed
+  enum class Phase { Descend, Loosen, Open, Retract };
   Phase phase_ = Phase::Descend;
   double descend_ = 0.02, contact_ = 1.5, max_descent_ = 0.25, open_ = 0.8, step_ = 0.02;
-  double max_comply_ = 0.005, open_deadband_ = 8.0, contact_push_ = 0.0, retract_ = 0.05, timeout_ = 20, contact_time_ = -1;
+  double grip_torque_ = 0.7, loosen_torque_ = 0.1, loosen_time_ = 1.0, loosen_squeeze_ = 0.3, open_torque_ = 0.45;
+  double max_comply_ = 0.005, open_deadband_ = 8.0, contact_push_ = 0.0, open_push_ = 0.0, loosen_deadband_ = 8.0, retract_ = 0.05, lateral_gain_ = 2.0, timeout_ = 20, contact_time_ = -1;
   grasplab::plugin::ForceCompliance compliance_;
   Vec3 start_force_ = Vec3::Zero(), start_pos_ = Vec3::Zero(), retract_from_ = Vec3::Zero();
   std::array<double, 3> waypoint_{};
