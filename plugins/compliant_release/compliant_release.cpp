@@ -168,8 +168,8 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
   enum class Phase { Descend, Loosen, Open, Retract };
   Phase phase_ = Phase::Descend;
   double descend_ = 0.02, contact_ = 1.5, max_descent_ = 0.25, open_ = 0.8, step_ = 0.02;
-  double grip_torque_ = 0.7, loosen_torque_ = 0.1, loosen_time_ = 1.0, loosen_squeeze_ = 0.3, open_torque_ = 0.45;
-  double max_comply_ = 0.005, open_deadband_ = 8.0, contact_push_ = 0.0, open_push_ = 0.0, loosen_deadband_ = 8.0, retract_ = 0.05, lateral_gain_ = 2.0, timeout_ = 20, contact_time_ = -1;
+  double grip_torque_ = 0.7, loosen_torque_ = 0.1, loosen_time_ = 1.0, loosen_squeeze_ = 0.05, open_torque_ = 0.45;
+  double max_comply_ = 0.005, open_deadband_ = 2.0, contact_push_ = 0.0, open_push_ = 0.0, loosen_deadband_ = 8.0, retract_ = 0.05, lateral_gain_ = 2.0, timeout_ = 20, contact_time_ = -1;
   grasplab::plugin::ForceCompliance compliance_;
   Vec3 start_force_ = Vec3::Zero(), start_pos_ = Vec3::Zero(), retract_from_ = Vec3::Zero();
   std::array<double, 3> waypoint_{};
