@@ -32,7 +32,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     i.description = "Force-compliant pinch or envelop grasp from the support surface (Algorithm 2)";
     i.parameters = {
         grasplab::plugin::choice("mode", "pinch,envelop", 0, "pinch: stop at object contact; envelop: then close around it"),
-        real("final_inner_rad", 2.3, 0.5, 2.44, "rad", "inner-joint angle of the last waypoint (fully closed is 2.44)"),
+        real("final_inner_rad", 2.3, 0.5, grasplab::plugin::kFingerClosedInnerRad, "rad", "inner-joint angle of the last waypoint (fully closed is 2.44)"),
         real("waypoint_step_rad", 0.03, 0.005, 1.0, "rad", "spacing of the inner-joint waypoints (small: the fingers close slowly)"),
         real("strain_threshold_counts", 400, 1, 4000, "counts",
              "object contact when S - S_ref exceeds this (the object pushes the tip against its closing direction)"),
@@ -124,7 +124,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
         contact_time_[i] = frame.time();
         // Keep pressing on the object now, or hold here until every finger is done.
         const bool hold = squeeze_together_ && !envelop_;
-        waypoint_[i] = hold ? frame.fingerInner(f) : std::min(2.44, frame.fingerInner(f) + squeeze_);
+        waypoint_[i] = hold ? frame.fingerInner(f) : std::min(grasplab::plugin::kFingerClosedInnerRad, frame.fingerInner(f) + squeeze_);
         torque_changed = torque_changed || !hold;
       }
     }
@@ -151,7 +151,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     if (envelop_ && pinched && !enveloping_) {
       enveloping_ = true;  // more torque, push down, close fully
       command.fingerTorqueLimits({envelop_torque_, envelop_torque_, envelop_torque_});
-      for (std::size_t i = 0; i < 3; ++i) stopped_[i] = false, waypoint_[i] = 2.44;
+      for (std::size_t i = 0; i < 3; ++i) stopped_[i] = false, waypoint_[i] = grasplab::plugin::kFingerClosedInnerRad;
       envelop_start_ = frame.time();
     }
     const double target_force = enveloping_ ? envelop_push_ : attractive_;
@@ -166,7 +166,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
       std::array<double, 3> limits{};
       for (int f = 0; f < 3; ++f) {
         const std::size_t i = static_cast<std::size_t>(f);
-        if (stopped_[i]) waypoint_[i] = std::min(2.44, frame.fingerInner(f) + squeeze_);
+        if (stopped_[i]) waypoint_[i] = std::min(grasplab::plugin::kFingerClosedInnerRad, frame.fingerInner(f) + squeeze_);
         limits[i] = stopped_[i] ? grasp_torque_ : closing_torque_;
       }
       command.fingerTorqueLimits(limits);

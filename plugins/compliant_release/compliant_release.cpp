@@ -89,13 +89,6 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
     const Vec3 up = frame.surfaceNormal().normalized();
     const Vec3 n = palm_pose.linear().transpose() * -up;
     const Vec3 palm = palm_pose.translation();
-    // On the way down the hand is position-held across the normal (the arm's velocity tracking
-    // under the carried load otherwise drifts: 14 mm over a 13 cm descent in a traced hammer
-    // release). Not once the fingers are on the surface, where their push moves the hand (Table I
-    // on 2026-12-16: 17 of 89 with the hold on the way down only, 14 of 89 with it throughout).
-    Vec3 drift = palm - start_pos_;
-    drift -= up * drift.dot(up);
-    const Vec3 hold = palm_pose.linear().transpose() * (-lateral_gain_ * drift);
     // The push on the surface along its normal, against the free-air reading at the start.
     const double f_n = (frame.wristForcePalm() - start_force_).dot(n);
     const double push = compliance_.filter(f_n, dt);
@@ -106,13 +99,23 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
           contact_time_ = frame.time();
           contact_push_ = push;  // F_r: the reading at the initial contact
           for (int f = 0; f < 3; ++f)
-            waypoint_[static_cast<std::size_t>(f)] = std::min(kClosedInnerRad, frame.fingerInner(f) + loosen_squeeze_);
+            waypoint_[static_cast<std::size_t>(f)] = std::min(grasplab::plugin::kFingerClosedInnerRad, frame.fingerInner(f) + loosen_squeeze_);
           command.fingerTargets(waypoint_);
           command.handTwist(Vec3::Zero(), Vec3::Zero());
           break;
         }
         if ((palm - start_pos_).norm() > max_descent_) return grasplab::plugin::Status::failed("release_failed");
-        command.handTwist(descend_ * n + hold, Vec3::Zero());
+        {
+          // On the way down the hand is position-held across the normal (the arm's velocity
+          // tracking under the carried load otherwise drifts: 14 mm over a 13 cm descent in a
+          // traced hammer release). Not once the fingers are on the surface, where their push
+          // moves the hand (Table I on 2026-12-16: 17 of 89 with the hold on the way down only, 14
+          // of 89 with it throughout).
+          Vec3 drift = palm - start_pos_;
+          drift -= up * drift.dot(up);
+          const Vec3 hold = palm_pose.linear().transpose() * (-lateral_gain_ * drift);
+          command.handTwist(descend_ * n + hold, Vec3::Zero());
+        }
         break;
       case Phase::Loosen: {
         // The grip eases from the squeeze to a light press, so that an object held up in the
@@ -164,7 +167,6 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
   }
 
  private:
-  static constexpr double kClosedInnerRad = 2.44;  // BH8-280 inner joint fully closed
   enum class Phase { Descend, Loosen, Open, Retract };
   Phase phase_ = Phase::Descend;
   double descend_ = 0.02, contact_ = 1.5, max_descent_ = 0.25, open_ = 0.8, step_ = 0.02;

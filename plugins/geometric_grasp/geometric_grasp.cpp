@@ -160,7 +160,7 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
             strain_ref_[i] = frame.strain(f);
             stopped_[i] = false;
             contact_time_[i] = -1.0;
-            final_[i] = std::min(2.44, plan_.finger_inner_rad[i] + overshoot_);
+            final_[i] = std::min(grasplab::plugin::kFingerClosedInnerRad, plan_.finger_inner_rad[i] + overshoot_);
             start_[i] = frame.fingerInner(f);
             target_[i] = synchronized_ ? start_[i] : std::min(final_[i], frame.fingerInner(f) + close_step_);
           }
@@ -185,7 +185,7 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
             stopped_[i] = true;
             contact_time_[i] = t - phase_start_;
             // Hold where it touched (squeeze_together) or squeeze at once.
-            target_[i] = squeeze_together_ ? frame.fingerInner(f) : std::min(2.44, frame.fingerInner(f) + squeeze_);
+            target_[i] = squeeze_together_ ? frame.fingerInner(f) : std::min(grasplab::plugin::kFingerClosedInnerRad, frame.fingerInner(f) + squeeze_);
             torque_changed = torque_changed || !squeeze_together_;
           }
           if (!stopped_[i] && synchronized_) {
@@ -206,7 +206,7 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
           if (squeeze_together_) {
             for (int f = 0; f < 3; ++f) {
               const std::size_t i = static_cast<std::size_t>(f);
-              if (stopped_[i]) target_[i] = std::min(2.44, frame.fingerInner(f) + squeeze_);
+              if (stopped_[i]) target_[i] = std::min(grasplab::plugin::kFingerClosedInnerRad, frame.fingerInner(f) + squeeze_);
             }
             torque_changed = true;  // (squeezing at once already set each stopped finger's torque)
           }

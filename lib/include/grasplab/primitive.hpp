@@ -26,6 +26,9 @@ using Vec3 = Eigen::Vector3d;
 inline Vec3 vec3(const double* v) { return Vec3(v[0], v[1], v[2]); }
 inline Eigen::Quaterniond quat(const double* xyzw) { return Eigen::Quaterniond(xyzw[3], xyzw[0], xyzw[1], xyzw[2]); }
 
+// rad: the BH8-280's inner finger joint fully closed (140 deg); finger targets never exceed it.
+inline constexpr double kFingerClosedInnerRad = 2.44;
+
 // Read-only view of one control cycle's measurements (see grasplab_sensor_frame for frames).
 class SensorFrame {
  public:
