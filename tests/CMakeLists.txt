@@ -39,7 +39,7 @@ set_tests_properties(install.find_package PROPERTIES LABELS unit TIMEOUT 600 RUN
 
 # Deliberately broken plugins (not on any default plugin path).
 set(GRASPLAB_TEST_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/plugins)
-set(broken_kinds wrong_abi wrong_size throws_in_update nan_command never_finishes)
+set(broken_kinds wrong_abi wrong_size throws_in_update nan_command never_finishes finishes_at_once)
 set(kind_index 1)
 foreach(kind ${broken_kinds})
   add_library(broken_${kind} MODULE plugins/broken_plugins.cpp)

@@ -64,14 +64,18 @@ TEST(PluginParameters, UnknownNamesWrongTypesAndRangesAreAllReported) {
   EXPECT_NE(problems[0].find("unknown choice 'grab'"), std::string::npos) << problems[0];
 }
 
-PrimitiveOutcome runBroken(const std::string& name, double budget_s) {
+PrimitiveOutcome runBroken(const std::string& name, double budget_s, test::TableScene& scene) {
   PluginRegistry registry({GRASPLAB_TEST_PLUGIN_DIR});
   auto lib = registry.find(name);
   EXPECT_TRUE(lib) << name;
   std::vector<std::string> problems;
   PrimitiveInstance instance(lib, resolveParameters(lib->description(), {}, problems));
-  test::TableScene scene;
   return runPrimitive(*scene.session, instance, budget_s);
+}
+
+PrimitiveOutcome runBroken(const std::string& name, double budget_s) {
+  test::TableScene scene;
+  return runBroken(name, budget_s, scene);
 }
 
 TEST(BrokenPlugins, AThrowingUpdateIsAPluginErrorNotACrash) {
@@ -90,6 +94,18 @@ TEST(BrokenPlugins, APrimitiveThatNeverFinishesEndsAtItsTimeBudget) {
   const PrimitiveOutcome o = runBroken("broken_never_finishes", 0.5);
   EXPECT_EQ(o.outcome, "timeout");
   EXPECT_NEAR(o.duration_s, 0.5, 0.01);
+}
+
+TEST(PluginHost, TheCommandThatComesWithSucceededIsApplied) {
+  // A grasp's last cycle stops its last finger and sets its squeeze; the next primitive starts
+  // from that (it was dropped before 2026-12-16, which left a thumb at its closing torque).
+  test::TableScene scene;
+  const PrimitiveOutcome o = runBroken("broken_finishes_at_once", 1.0, scene);
+  ASSERT_EQ(o.outcome, "succeeded");
+  EXPECT_EQ(o.duration_s, 0.0);
+  EXPECT_DOUBLE_EQ(scene.session->fingers().target(0), 0.5);
+  EXPECT_DOUBLE_EQ(scene.session->fingers().target(1), 0.6);
+  EXPECT_DOUBLE_EQ(scene.session->fingers().target(2), 0.7);
 }
 
 }  // namespace

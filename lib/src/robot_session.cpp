@@ -277,6 +277,7 @@ PrimitiveOutcome runPrimitive(RobotSession& session, PrimitiveInstance& primitiv
     if (each_cycle) each_cycle(frame, step);
     out.metrics = step.metrics;
     if (step.code != GRASPLAB_RUNNING) {
+      if (step.code == GRASPLAB_SUCCEEDED) session.actuate(step.command);
       out.code = step.code;
       out.reason = step.reason;
       out.outcome = step.code == GRASPLAB_SUCCEEDED ? "succeeded" : step.code == GRASPLAB_FAILED ? step.reason : "plugin_error";

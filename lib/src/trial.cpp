@@ -540,6 +540,9 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
       row.palm_height = (session.truePalmPose().getOrigin() - surface.getOrigin()).dot(normal);
       const btVector3 com = comOf();
       row.object_x = com.x(), row.object_y = com.y(), row.object_z = com.z();
+      const btQuaternion q = object.rootPose().getRotation();
+      row.object_q[0] = q.x(), row.object_q[1] = q.y(), row.object_q[2] = q.z(), row.object_q[3] = q.w();
+      row.object_elevation_deg = elevation(object.rootPose().getBasis() * long_axis, normal) * 180.0 / M_PI;
       trace(row);
     });
     rec.durations_s.emplace_back(name, o.duration_s);

@@ -105,6 +105,8 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     // Object contact: strain departs from its value on the surface at the start (pinch stop).
     const bool detecting = frame.time() >= reference_delay_;
     bool torque_changed = false;
+    std::array<bool, 3> stopped_now{};
+    const std::array<double, 3> waypoint_before = waypoint_;
     for (int f = 0; f < 3; ++f) {
       const std::size_t i = static_cast<std::size_t>(f);
       if (!detecting) {
@@ -121,6 +123,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
       const bool blocked = (stop_when_blocked_ || envelop_) && frame.fingerStuck(f);
       if (!stopped_[i] && !enveloping_ && !squeezing_ && (pressed || blocked)) {
         stopped_[i] = true;
+        stopped_now[i] = true;
         contact_time_[i] = frame.time();
         // Keep pressing on the object now, or hold here until every finger is done.
         const bool hold = squeeze_together_ && !envelop_;
@@ -175,6 +178,20 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     const bool pinch_done = squeeze_together_ ? squeezing_ && frame.time() - squeeze_start_ >= squeeze_time_ : all_there && all_final;
     bool done = enveloping_ ? frame.time() - envelop_start_ > 0.4 && settled(frame) : (envelop_ ? all_there && all_final : pinch_done);
     if (done) {
+      if (!enveloping_ && !squeeze_together_) {
+        // The finger whose touch completes the pinch holds where it touched, at the closing
+        // torque, below the TorqueSwitch breakaway: the others squeeze, it does not. Squeezing it
+        // too (measured 2026-12-16, README) lifted more (Table I: 3 instead of 12 `missed`) but
+        // released worse (`release_failed` 31 against 28, `finger_overload` 7 against 2; the
+        // release test within its bounds in 3 of 8 placements instead of 8).
+        std::array<double, 3> limits{};
+        for (std::size_t i = 0; i < 3; ++i) {
+          if (stopped_now[i]) waypoint_[i] = waypoint_before[i];
+          limits[i] = stopped_[i] && !stopped_now[i] ? grasp_torque_ : closing_torque_;
+        }
+        command.fingerTorqueLimits(limits);
+        command.fingerTargets(waypoint_);
+      }
       command.handTwist(Vec3::Zero(), Vec3::Zero());
       auto s = grasplab::plugin::Status::succeeded();
       int stops = 0;

@@ -1,4 +1,5 @@
-// Deliberately broken plugins for the host's tests; one library per BROKEN_KIND.
+// Test plugins for the host, one library per BROKEN_KIND: deliberately broken ones (1-5), and one
+// that finishes in its first cycle with a command (6).
 #include <grasplab/primitive.hpp>
 
 #include <limits>
@@ -15,7 +16,7 @@ class Faulty final : public grasplab::plugin::Primitive {
     i.description = "a deliberately broken test plugin";
     i.parameters = {grasplab::plugin::real("speed_mps", 0.01, 0.0, 1.0, "m/s", "test parameter"),
                     grasplab::plugin::choice("mode", "pinch,envelop", 0, "test choice")};
-    i.command_channels = GRASPLAB_COMMAND_HAND_TWIST;
+    i.command_channels = GRASPLAB_COMMAND_HAND_TWIST | GRASPLAB_COMMAND_FINGER_TARGETS;
     return i;
   }
   void start(const grasplab::plugin::SensorFrame&) override {}
@@ -25,6 +26,9 @@ class Faulty final : public grasplab::plugin::Primitive {
 #elif BROKEN_KIND == 4
     command.handTwist(grasplab::plugin::Vec3(0, 0, std::numeric_limits<double>::quiet_NaN()), grasplab::plugin::Vec3::Zero());
     return grasplab::plugin::Status::running();
+#elif BROKEN_KIND == 6
+    command.fingerTargets({0.5, 0.6, 0.7});
+    return grasplab::plugin::Status::succeeded();
 #endif
     (void)frame;
     command.handTwist(grasplab::plugin::Vec3::Zero(), grasplab::plugin::Vec3::Zero());

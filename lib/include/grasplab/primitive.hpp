@@ -81,6 +81,9 @@ class SensorFrame {
 enum class TwistFrame { Palm = 0, World = 1 };
 
 // What the primitive asks of the robot this cycle. Channels not set keep their last command.
+// The command of the cycle that returns `succeeded` is applied too, and what it sets carries over
+// to the next primitive (a grasp's last finger stop and squeeze, a stopped hand); the command of
+// a cycle that returns `failed` is not applied.
 class Command {
  public:
   explicit Command(grasplab_command& raw) : raw_(raw) {}

@@ -118,6 +118,8 @@ struct PrimitiveOutcome {
 };
 
 // Runs a primitive at the control rate until it finishes, fails, or its time budget runs out.
+// The command returned with `succeeded` is applied (not stepped): it is the robot's state when
+// the next primitive starts.
 // `each_cycle` (optional) sees every frame and command, for traces.
 PrimitiveOutcome runPrimitive(RobotSession& session, PrimitiveInstance& primitive, double time_budget_s,
                               const std::function<void(const grasplab_sensor_frame&, const PrimitiveStep&)>& each_cycle = {});

@@ -97,6 +97,9 @@ struct TraceRow {
   int finger_reached[3]{}, finger_stuck[3]{}, finger_broken_away[3]{};  // finger controller flags
   double palm_height = 0.0;              // m above the true table top (palm origin)
   double object_x = 0.0, object_y = 0.0, object_z = 0.0;  // m, object centre of mass, world
+  double object_q[4]{0, 0, 0, 1};        // object root link orientation, world, quaternion x, y, z, w
+  double object_elevation_deg = 0.0;     // angle between the object's long axis and the true table
+                                         // plane, deg (0 lying flat, 90 standing on end; unsigned)
 };
 using TraceSink = std::function<void(const TraceRow&)>;
 
