@@ -25,7 +25,7 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
     using grasplab::plugin::real;
     grasplab::plugin::PrimitiveInfo i;
     i.name = "compliant_release";
-    i.version = "1.1.0";
+    i.version = "1.2.0";
     i.description = "Force-compliant release of a held object onto the support surface";
     i.parameters = {
         real("descend_speed_mps", 0.02, 0.001, 0.2, "m/s", "speed along the surface normal while looking for the surface"),
@@ -33,7 +33,7 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
         real("loosen_deadband_n", 8.0, 0.0, 30.0, "N", "while the grip eases, F - F_r within this moves nothing (the object's weight passing to the surface)"),
         real("open_deadband_n", 2.0, 0.0, 30.0, "N",
              "while opening, F - F_r' within this moves nothing (F_r' recorded when the opening starts; a tip opening against the surface lifts the hand)"),
-        real("contact_force_n", 3.0, 0.1, 30.0, "N", "push along the palm normal that signals the surface (1.5 N fired on the carried load swinging, opening the hand in the air)"),
+        real("contact_force_n", 6.0, 0.1, 30.0, "N", "push along the surface normal that signals the surface (1.5 N fired on the carried load swinging; 3 N on a tilted object's first end down)"),
         real("max_descent_m", 0.25, 0.01, 1.0, "m", "release_failed when no surface within this"),
         real("open_inner_rad", 0.8, 0.0, 2.4, "rad", "inner-joint angle the fingers open to"),
         real("waypoint_step_rad", 0.02, 0.005, 1.0, "rad", "spacing of the opening waypoints"),
@@ -169,7 +169,7 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
  private:
   enum class Phase { Descend, Loosen, Open, Retract };
   Phase phase_ = Phase::Descend;
-  double descend_ = 0.02, contact_ = 1.5, max_descent_ = 0.25, open_ = 0.8, step_ = 0.02;
+  double descend_ = 0.02, contact_ = 6.0, max_descent_ = 0.25, open_ = 0.8, step_ = 0.02;
   double grip_torque_ = 0.7, loosen_torque_ = 0.1, loosen_time_ = 1.0, loosen_squeeze_ = 0.05, open_torque_ = 0.45;
   double max_comply_ = 0.005, open_deadband_ = 2.0, contact_push_ = 0.0, open_push_ = 0.0, loosen_deadband_ = 8.0, retract_ = 0.05, lateral_gain_ = 2.0, timeout_ = 20, contact_time_ = -1;
   grasplab::plugin::ForceCompliance compliance_;
