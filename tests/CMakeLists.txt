@@ -37,7 +37,8 @@ add_test(NAME install.find_package COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_insta
          ${CMAKE_BINARY_DIR} ${CMAKE_CURRENT_SOURCE_DIR}/install_consumer ${CMAKE_CURRENT_BINARY_DIR}/install_check)
 set_tests_properties(install.find_package PROPERTIES LABELS unit TIMEOUT 600 RUN_SERIAL TRUE)
 
-# Deliberately broken plugins (not on any default plugin path).
+# Test plugins for the host (not on any default plugin path): deliberately broken ones, and one
+# that finishes in its first cycle with a command.
 set(GRASPLAB_TEST_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/plugins)
 set(broken_kinds wrong_abi wrong_size throws_in_update nan_command never_finishes finishes_at_once)
 set(kind_index 1)
