@@ -605,7 +605,9 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
       rec.placement_tilt_rad = std::fabs(elevation(object.rootPose().getBasis() * long_axis, normal) - elevation_start);
       const bool resting = std::fabs(riseOf()) < 0.01;
       std::string problem;
-      if (!resting) problem = "the object is not resting on the table (" + std::to_string(riseOf() * 1e3) + " mm above its start)";
+      if (!resting)
+        problem = riseOf() < -0.05 ? "the object fell off the table"
+                                   : "the object is not resting on the table (" + std::to_string(riseOf() * 1e3) + " mm above its start)";
       else if (rec.placement_error_m > spec.success.release_tolerance_m)
         problem = "placed " + std::to_string(rec.placement_error_m * 1e3) + " mm from where it was carried";
       else if (rec.placement_tilt_rad > spec.success.release_tilt_tolerance_rad)
