@@ -132,9 +132,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
       }
     }
     if (torque_changed && !enveloping_) {
-      std::array<double, 3> limits{};
-      for (std::size_t i = 0; i < 3; ++i) limits[i] = stopped_[i] ? grasp_torque_ : closing_torque_;
-      command.fingerTorqueLimits(limits);
+      command.fingerTorqueLimits(torqueLimits(stopped_));
     }
     // Waypoint coordination: advance every moving finger only when all have reached theirs (or
     // are blocked at them).
@@ -166,13 +164,11 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     if (squeeze_together_ && !envelop_ && all_there && all_final && !squeezing_) {
       squeezing_ = true;  // every finger touched or closed: the touching ones squeeze together
       squeeze_start_ = frame.time();
-      std::array<double, 3> limits{};
       for (int f = 0; f < 3; ++f) {
         const std::size_t i = static_cast<std::size_t>(f);
         if (stopped_[i]) waypoint_[i] = std::min(grasplab::plugin::kFingerClosedInnerRad, frame.fingerInner(f) + squeeze_);
-        limits[i] = stopped_[i] ? grasp_torque_ : closing_torque_;
       }
-      command.fingerTorqueLimits(limits);
+      command.fingerTorqueLimits(torqueLimits(stopped_));
       command.fingerTargets(waypoint_);
     }
     const bool pinch_done = squeeze_together_ ? squeezing_ && frame.time() - squeeze_start_ >= squeeze_time_ : all_there && all_final;
@@ -184,12 +180,12 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
         // too (measured 2026-12-16, README) lifted more (Table I: 3 instead of 12 `missed`) but
         // released worse (`release_failed` 31 against 28, `finger_overload` 7 against 2; the
         // release test within its bounds in 3 of 8 placements instead of 8).
-        std::array<double, 3> limits{};
+        std::array<bool, 3> squeezing{};
         for (std::size_t i = 0; i < 3; ++i) {
           if (stopped_now[i]) waypoint_[i] = waypoint_before[i];
-          limits[i] = stopped_[i] && !stopped_now[i] ? grasp_torque_ : closing_torque_;
+          squeezing[i] = stopped_[i] && !stopped_now[i];
         }
-        command.fingerTorqueLimits(limits);
+        command.fingerTorqueLimits(torqueLimits(squeezing));
         command.fingerTargets(waypoint_);
       }
       command.handTwist(Vec3::Zero(), Vec3::Zero());
@@ -207,6 +203,14 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
   }
 
  private:
+  // Inner-joint torque ceilings, N m: the grasp torque for the fingers that squeeze the object,
+  // the closing torque for the others.
+  std::array<double, 3> torqueLimits(const std::array<bool, 3>& squeezing) const {
+    std::array<double, 3> limits{};
+    for (std::size_t i = 0; i < 3; ++i) limits[i] = squeezing[i] ? grasp_torque_ : closing_torque_;
+    return limits;
+  }
+
   // Envelop ends when no finger is still moving toward its (fully closed) target.
   static bool settled(const grasplab::plugin::SensorFrame& frame) {
     for (int f = 0; f < 3; ++f)
