@@ -495,7 +495,7 @@ TEST(Fingers, ABlockedFingerReportsStuck) {
   EXPECT_LT(s.fingers->innerPosition(2), 1.7);
 }
 
-TEST(Fingers, TorqueSwitchBreaksAwayAtTheThresholdAndTheOuterLinkKeepsClosing) {
+TEST(Fingers, TorqueSwitchBreaksAwayAtTheThresholdAndTheMotorsRemainingTravelClosesTheOuterLink) {
   HandScene s = handScene();
   addPost(s);
   s.fingers->setTarget(2, 2.2);
@@ -513,7 +513,12 @@ TEST(Fingers, TorqueSwitchBreaksAwayAtTheThresholdAndTheOuterLinkKeepsClosing) {
   ASSERT_GT(q_inner_at_break, 0.0) << "the TorqueSwitch never broke away";
   EXPECT_GE(torque_before, 0.6 * 0.99) << "broke away below the threshold";
   EXPECT_NEAR(s.fingers->innerPosition(2), q_inner_at_break, 0.03) << "the inner link should hold";
-  EXPECT_GT(s.fingers->outerPosition(2), qo_at_break + 0.2) << "the outer link should keep closing";
+  // The motor's travel left at the breakaway (2.2 rad in inner-joint units, less the inner angle
+  // there) closes the outer link at its own 375:1 gearing, a third of the inner link's rate.
+  const double outer_expected = qo_at_break + (2.2 - q_inner_at_break) / 3.0;
+  EXPECT_GT(outer_expected, qo_at_break + 0.15) << "the post should stop the inner link well before its target";
+  EXPECT_NEAR(s.fingers->outerPosition(2), outer_expected, 0.01) << "the outer link should take the motor's remaining travel";
+  EXPECT_TRUE(s.fingers->reached(2)) << "the motor reached its target through the outer link";
   // Opening re-engages the coupling.
   s.fingers->setTarget(2, 0.6);
   for (int c = 0; c < 1000; ++c) {

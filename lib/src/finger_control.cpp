@@ -100,6 +100,11 @@ double FingerController::innerPosition(int finger) const {
 double FingerController::outerPosition(int finger) const {
   return rig_.multibody->getJointPos(fingers_.at(static_cast<std::size_t>(finger)).rig.outer_link);
 }
+double FingerController::motorPosition(int finger) const {
+  const Finger& f = fingers_.at(static_cast<std::size_t>(finger));
+  if (!f.broken_away || f.rig.coupling_ratio == 0.0) return innerPosition(finger);
+  return f.break_inner + (outerPosition(finger) - f.break_outer) / f.rig.coupling_ratio;
+}
 double FingerController::spreadPosition() const {
   return rig_.spread_link >= 0 ? rig_.multibody->getJointPos(rig_.spread_link) : 0.0;
 }
@@ -122,6 +127,10 @@ static double approachVelocity(double error, double gain, double speed, double a
   return error < 0 ? -magnitude : magnitude;
 }
 
+double FingerController::outerTargetAfterBreakaway(const Finger& f) {
+  return f.break_outer + (f.target - f.break_inner) * f.rig.coupling_ratio;
+}
+
 double FingerController::ramp(double& current, double desired, double dt_s) const {
   const double step = params_.max_acceleration_radps2 * dt_s;
   current += std::clamp(desired - current, -step, step);
@@ -139,6 +148,8 @@ void FingerController::update(double dt_s) {
         std::fabs(innerTorque(static_cast<int>(i))) >= params_.breakaway_torque_nm && f.target > q) {
       // TorqueSwitch: the inner link locks, the outer link is driven on its own.
       f.broken_away = true;
+      f.break_inner = q;
+      f.break_outer = qo;
       setCoupled(f, false);
       f.inner_motor->setMaxAppliedImpulse(params_.hold_torque_nm * physics_dt_);
     }
@@ -158,7 +169,16 @@ void FingerController::update(double dt_s) {
           f.inner_motor->setMaxAppliedImpulse(f.torque_limit_nm * physics_dt_);
         }
       } else {
-        f.outer_motor->setVelocityTarget(ramp(f.outer_velocity, params_.closing_speed_radps, dt_s));
+        // The motor's remaining travel goes to the outer link through its own gearing: an inner
+        // target `target` (the motor's position in inner-joint units) puts the outer link at
+        // break_outer + (target - break_inner) x coupling_ratio, reached at the speed the outer
+        // link had while coupled.
+        const double ratio = f.rig.coupling_ratio;
+        f.outer_velocity = ramp(f.outer_velocity,
+                                approachVelocity(outerTargetAfterBreakaway(f) - qo, gain, params_.closing_speed_radps * ratio,
+                                                 params_.max_acceleration_radps2 * ratio),
+                                dt_s);
+        f.outer_motor->setVelocityTarget(f.outer_velocity);
       }
     }
     if (!f.broken_away) {
@@ -167,7 +187,11 @@ void FingerController::update(double dt_s) {
       f.outer_velocity = 0.0;
     }
     // Flags.
-    f.reached = !f.broken_away && std::fabs(f.target - q) < params_.reached_tolerance_rad;
+    // The hand's position sensor is on the motor: after a breakaway the motor reaches its target
+    // when the outer link reaches the matching angle.
+    f.reached = f.broken_away ? !f.reengaging && std::fabs(outerTargetAfterBreakaway(f) - qo) <
+                                                     params_.reached_tolerance_rad * f.rig.coupling_ratio
+                              : std::fabs(f.target - q) < params_.reached_tolerance_rad;
     if (f.reached) {
       f.stuck = false;
       f.progress_timer = 0.0;

@@ -178,6 +178,7 @@ grasplab_sensor_frame RobotSession::sense(double primitive_time_s) {
   for (int i = 0; i < fingers_->fingerCount() && i < GRASPLAB_FINGERS; ++i) {
     f.finger_inner_rad[i] = fingers_->innerPosition(i);
     f.finger_outer_rad[i] = fingers_->outerPosition(i);
+    f.finger_motor_rad[i] = fingers_->motorPosition(i);
     f.finger_reached[i] = fingers_->reached(i);
     f.finger_stuck[i] = fingers_->stuck(i);
     f.finger_broken_away[i] = fingers_->brokenAway(i);

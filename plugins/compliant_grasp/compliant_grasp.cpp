@@ -28,7 +28,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     using grasplab::plugin::real;
     grasplab::plugin::PrimitiveInfo i;
     i.name = "compliant_grasp";
-    i.version = "1.0.0";
+    i.version = "1.1.0";
     i.description = "Force-compliant pinch or envelop grasp from the support surface (Algorithm 2)";
     i.parameters = {
         grasplab::plugin::choice("mode", "pinch,envelop", 0, "pinch: stop at object contact; envelop: then close around it"),
@@ -50,7 +50,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
              "inner-joint torque ceiling of a finger once it is on the object (the squeeze; above the breakaway the outer link takes over and can overload the strain gauge)"),
         grasplab::plugin::boolean("squeeze_together", false,
                                   "pinch: stopped fingers hold where they touched until every finger is done, then squeeze together (false: each squeezes at once)"),
-        real("squeeze_rad", 0.3, 0.0, 1.0, "rad", "a stopped finger's target lies this far past its contact, so it keeps pressing"),
+        real("squeeze_rad", 0.6, 0.0, 1.0, "rad", "a stopped finger's target lies this far past its contact (inner-joint units of the motor; after the TorqueSwitch breaks away on the object the outer link closes a third of it), so it keeps pressing"),
         real("squeeze_time_s", 0.3, 0.0, 5.0, "s", "squeeze_together: squeeze this long before the grasp counts as done"),
         real("envelop_torque_nm", 1.4, 0.05, 1.5, "N m", "envelop: inner-joint torque after the pinch"),
         real("envelop_push_n", 12.0, 0.0, 30.0, "N", "envelop: surface push while the object slips toward the palm"),
@@ -90,7 +90,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
       strain_ref_[i] = frame.strain(f);
       stopped_[i] = false;
       contact_time_[i] = -1.0;
-      waypoint_[i] = std::min(final_, frame.fingerInner(f) + step_);
+      waypoint_[i] = std::min(final_, frame.fingerMotor(f) + step_);
     }
     enveloping_ = false;
     squeezing_ = false;
@@ -127,7 +127,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
         contact_time_[i] = frame.time();
         // Keep pressing on the object now, or hold here until every finger is done.
         const bool hold = squeeze_together_ && !envelop_;
-        waypoint_[i] = hold ? frame.fingerInner(f) : std::min(grasplab::plugin::kFingerClosedInnerRad, frame.fingerInner(f) + squeeze_);
+        waypoint_[i] = hold ? frame.fingerMotor(f) : std::min(grasplab::plugin::kFingerClosedInnerRad, frame.fingerMotor(f) + squeeze_);
         torque_changed = torque_changed || !hold;
       }
     }
@@ -166,7 +166,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
       squeeze_start_ = frame.time();
       for (int f = 0; f < 3; ++f) {
         const std::size_t i = static_cast<std::size_t>(f);
-        if (stopped_[i]) waypoint_[i] = std::min(grasplab::plugin::kFingerClosedInnerRad, frame.fingerInner(f) + squeeze_);
+        if (stopped_[i]) waypoint_[i] = std::min(grasplab::plugin::kFingerClosedInnerRad, frame.fingerMotor(f) + squeeze_);
       }
       command.fingerTorqueLimits(torqueLimits(stopped_));
       command.fingerTargets(waypoint_);
@@ -220,7 +220,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
 
   bool envelop_ = false, enveloping_ = false, sent_torque_ = false, either_direction_ = true, stop_when_blocked_ = false;
   double final_ = 2.3, step_ = 0.03, threshold_ = 400, attractive_ = 4;
-  double grasp_torque_ = 0.7, closing_torque_ = 0.45, squeeze_ = 0.3, envelop_torque_ = 1.4, envelop_push_ = 12, timeout_ = 8;
+  double grasp_torque_ = 0.7, closing_torque_ = 0.45, squeeze_ = 0.6, envelop_torque_ = 1.4, envelop_push_ = 12, timeout_ = 8;
   double envelop_start_ = 0, reference_delay_ = 0.15, squeeze_time_ = 0.3, squeeze_start_ = 0;
   bool squeeze_together_ = false, squeezing_ = false;
   grasplab::plugin::ForceCompliance compliance_;

@@ -98,6 +98,12 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
           phase_ = Phase::Loosen;
           contact_time_ = frame.time();
           contact_push_ = push;  // F_r: the reading at the initial contact
+          // Targets from the inner joints, not the motors (fingerMotor): a finger whose
+          // TorqueSwitch broke away on the object has its motor beyond its inner joint, so these
+          // targets first relax its curled outer link to where the inner link holds, every finger
+          // alike; the opening below starts from the inner joints for the same reason. From the
+          // motor positions the fingers that had not broken away opened first and the curled ones
+          // pushed the object sideways (Table I, 2026-12-16: Maglite 6 of 24 against 14 of 24).
           for (int f = 0; f < 3; ++f)
             waypoint_[static_cast<std::size_t>(f)] = std::min(grasplab::plugin::kFingerClosedInnerRad, frame.fingerInner(f) + loosen_squeeze_);
           command.fingerTargets(waypoint_);

@@ -161,8 +161,8 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
             stopped_[i] = false;
             contact_time_[i] = -1.0;
             final_[i] = std::min(grasplab::plugin::kFingerClosedInnerRad, plan_.finger_inner_rad[i] + overshoot_);
-            start_[i] = frame.fingerInner(f);
-            target_[i] = synchronized_ ? start_[i] : std::min(final_[i], frame.fingerInner(f) + close_step_);
+            start_[i] = frame.fingerMotor(f);
+            target_[i] = synchronized_ ? start_[i] : std::min(final_[i], frame.fingerMotor(f) + close_step_);
           }
           // One trajectory for the hand: the finger with the farthest to go sets its duration.
           double farthest = 0.0;
@@ -180,12 +180,12 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
           const std::size_t i = static_cast<std::size_t>(f);
           const bool there = frame.fingerReached(f) || frame.fingerStuck(f);
           const bool pressed = std::abs(frame.strain(f) - strain_ref_[i]) > threshold_;
-          const bool blocked = stop_when_blocked_ && frame.fingerStuck(f) && target_[i] > frame.fingerInner(f);
+          const bool blocked = stop_when_blocked_ && frame.fingerStuck(f) && target_[i] > frame.fingerMotor(f);
           if (!stopped_[i] && !squeezing_ && (pressed || blocked)) {
             stopped_[i] = true;
             contact_time_[i] = t - phase_start_;
             // Hold where it touched (squeeze_together) or squeeze at once.
-            target_[i] = squeeze_together_ ? frame.fingerInner(f) : std::min(grasplab::plugin::kFingerClosedInnerRad, frame.fingerInner(f) + squeeze_);
+            target_[i] = squeeze_together_ ? frame.fingerMotor(f) : std::min(grasplab::plugin::kFingerClosedInnerRad, frame.fingerMotor(f) + squeeze_);
             torque_changed = torque_changed || !squeeze_together_;
           }
           if (!stopped_[i] && synchronized_) {
@@ -206,7 +206,7 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
           if (squeeze_together_) {
             for (int f = 0; f < 3; ++f) {
               const std::size_t i = static_cast<std::size_t>(f);
-              if (stopped_[i]) target_[i] = std::min(grasplab::plugin::kFingerClosedInnerRad, frame.fingerInner(f) + squeeze_);
+              if (stopped_[i]) target_[i] = std::min(grasplab::plugin::kFingerClosedInnerRad, frame.fingerMotor(f) + squeeze_);
             }
             torque_changed = true;  // (squeezing at once already set each stopped finger's torque)
           }

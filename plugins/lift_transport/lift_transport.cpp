@@ -2,9 +2,10 @@
 // horizontal offset, and watch for a drop. A 0.3 s pause once the hand is clear of the surface
 // weighs the load: the wrist force (hand plus object) and the squeezing fingers' strains are
 // recorded; the object is
-// "dropped" when the carried load falls by more than the drop force, when every finger loses its
-// squeeze (strain back by more than the drop threshold), or when all fingers close onto their
-// targets (closed on nothing).
+// "dropped" when the carried load falls by more than the drop force or when every finger loses its
+// squeeze (strain back by more than the drop threshold). A finger reaching its target is no sign
+// of an empty hand: after the TorqueSwitch breaks away on the object the motor reaches its
+// target through the outer link while the finger still holds (1.1.0 dropped that signal).
 #include <grasplab/primitive.hpp>
 
 #include <algorithm>
@@ -20,7 +21,7 @@ class LiftTransport final : public grasplab::plugin::Primitive {
     using grasplab::plugin::real;
     grasplab::plugin::PrimitiveInfo i;
     i.name = "lift_transport";
-    i.version = "1.0.0";
+    i.version = "1.1.0";
     i.description = "Lift the grasped object, carry it to a target, detect a drop";
     i.parameters = {
         real("lift_height_m", 0.15, 0.0, 1.0, "m", "palm rise above its pose at the start"),
@@ -91,9 +92,8 @@ class LiftTransport final : public grasplab::plugin::Primitive {
     const Vec3 v = distance > 1e-9 ? Vec3(error * std::min(speed_, 2.0 * distance) / distance) : Vec3::Zero();
     command.handTwist(v, Vec3::Zero(), grasplab::plugin::TwistFrame::World);
 
-    int closed = 0, released = 0;
+    int released = 0;
     for (int f = 0; f < 3; ++f) {
-      closed += frame.fingerReached(f) ? 1 : 0;
       if (has_held_ && std::abs(frame.strain(f) - held_[static_cast<std::size_t>(f)]) > drop_threshold_) ++released;
     }
     if (has_held_ && (goal_ - palm).norm() < 0.005) {
@@ -111,8 +111,8 @@ class LiftTransport final : public grasplab::plugin::Primitive {
       lighter_since_ = -1.0;
     }
     const bool lighter = lighter_since_ >= 0 && frame.time() - lighter_since_ >= drop_confirm_;
-    const int signal = lighter ? 1 : released == 3 ? 2 : (closed == 3 && frame.time() > 0.2) ? 3 : 0;
-    if (signal != 0)  // drop_signal: 1 lighter load, 2 squeeze lost, 3 closed on nothing
+    const int signal = lighter ? 1 : released == 3 ? 2 : 0;
+    if (signal != 0)  // drop_signal: 1 lighter load, 2 squeeze lost
       return grasplab::plugin::Status::failed("dropped")
           .metric("held_load_n", held_load_)
           .metric("load_n", filtered_load_)

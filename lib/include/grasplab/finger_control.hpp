@@ -1,8 +1,9 @@
 // Position control of the BH8-280's fingers along waypoints (paper Section IV-B): per-finger
 // inner-joint targets reached at a limited speed with a limited torque, the outer link coupled at
-// a fixed ratio until the TorqueSwitch breaks away (the inner link then holds while the outer
-// keeps closing; it re-engages on opening), spread control, and per-finger "reached" and "stuck"
-// flags. Joint motors are Bullet velocity motors with a torque ceiling, as the hand's own servo
+// a fixed ratio until the TorqueSwitch breaks away (the inner link then holds while the motor's
+// remaining travel closes the outer link through its own gearing, 375:1 against the inner link's
+// 125:1, so an inner target q_t puts the outer link at q_o,break + (q_t - q_i,break) x ratio; it
+// re-engages on opening), spread control, and per-finger "reached" and "stuck" flags. Joint motors are Bullet velocity motors with a torque ceiling, as the hand's own servo
 // loops are velocity loops with current limits.
 #pragma once
 
@@ -55,6 +56,10 @@ class FingerController {
 
   double innerPosition(int finger) const;   // rad (true joint state: the hand's own encoders)
   double outerPosition(int finger) const;   // rad
+  // The motor's position in inner-joint units (the hand's motor encoder; what a target is
+  // compared with): the inner joint while coupled, and after a breakaway the inner angle there
+  // plus the outer link's further travel divided by the coupling ratio.
+  double motorPosition(int finger) const;
   double spreadPosition() const;
   double innerTorque(int finger) const;     // N m applied by the inner motor in the last step
   double target(int finger) const { return fingers_.at(static_cast<std::size_t>(finger)).target; }
@@ -73,12 +78,15 @@ class FingerController {
     double target = 0.0;
     double torque_limit_nm = 0.0;
     bool reached = true, stuck = false, broken_away = false, reengaging = false;
+    double break_inner = 0.0, break_outer = 0.0;  // joint angles (rad) when the TorqueSwitch broke away
     double progress_q = 0.0, progress_timer = 0.0;
     double inner_velocity = 0.0, outer_velocity = 0.0;  // last commanded, rad/s
     std::vector<double> waypoints;
     int waypoint = 0;
   };
   double ramp(double& current, double desired, double dt_s) const;
+  // Outer-joint angle (rad) at which the motor reaches the inner-joint target after a breakaway.
+  static double outerTargetAfterBreakaway(const Finger& f);
   void setCoupled(Finger& f, bool coupled);
   HandArmRig rig_;
   FingerControlParams params_;

@@ -16,7 +16,7 @@
 extern "C" {
 #endif
 
-#define GRASPLAB_PLUGIN_ABI_VERSION 3u   /* 2: host services (the grasp planner) in the frame; 3: lift-capacity ranking */
+#define GRASPLAB_PLUGIN_ABI_VERSION 4u   /* 2: host services (the grasp planner) in the frame; 3: lift-capacity ranking; 4: finger motor positions */
 #define GRASPLAB_FINGERS 3
 #define GRASPLAB_MAX_ARM_JOINTS 8
 #define GRASPLAB_MAX_METRICS 16
@@ -117,6 +117,11 @@ typedef struct grasplab_sensor_frame {
   double true_object_orientation_xyzw[4];
   double true_finger_force_n[GRASPLAB_FINGERS];
   const grasplab_host_services* services;       /* NULL when the host offers none */
+  /* The finger motors' encoders, rad in inner-joint units: what a finger target is compared with.
+   * Equal to finger_inner_rad while the outer link is coupled; after the TorqueSwitch breaks away
+   * the inner link holds and the motor's further travel goes to the outer link (3 rad of motor
+   * per rad of outer link), so the motor reads more than the inner joint. */
+  double finger_motor_rad[GRASPLAB_FINGERS];
 } grasplab_sensor_frame;
 
 typedef struct grasplab_command {

@@ -41,7 +41,10 @@ class SensorFrame {
   Vec3 wristForcePalm() const { return quat(raw_.sensor_in_palm_xyzw) * wristForce(); }
   int strain(int finger) const { return raw_.strain_counts[finger]; }  // raw counts
   Vec3 fingertip(int finger) const { return vec3(raw_.fingertip_palm_m[finger]); }  // m, palm frame
-  double fingerInner(int finger) const { return raw_.finger_inner_rad[finger]; }
+  double fingerInner(int finger) const { return raw_.finger_inner_rad[finger]; }  // rad, inner joint
+  // rad, inner-joint units: the finger motor's position, the one its target is compared with
+  // (above fingerInner after the TorqueSwitch broke away, when the motor drives the outer link).
+  double fingerMotor(int finger) const { return raw_.finger_motor_rad[finger]; }
   bool fingerReached(int finger) const { return raw_.finger_reached[finger] != 0; }
   bool fingerStuck(int finger) const { return raw_.finger_stuck[finger] != 0; }
   double spread() const { return raw_.spread_rad; }
