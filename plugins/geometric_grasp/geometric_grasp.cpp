@@ -26,7 +26,7 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
     using grasplab::plugin::real;
     grasplab::plugin::PrimitiveInfo i;
     i.name = "geometric_grasp";
-    i.version = "1.1.0";
+    i.version = "1.2.0";
     i.description = "Geometric planner baseline: plan a force-closure grasp clear of the table, execute it with position control";
     i.parameters = {
         // The planner (defaults equal GraspPlannerParams{}; a test checks that they stay equal).
