@@ -3,8 +3,9 @@
 // a fixed ratio until the TorqueSwitch breaks away (the inner link then holds while the motor's
 // remaining travel closes the outer link through its own gearing, 375:1 against the inner link's
 // 125:1, so an inner target q_t puts the outer link at q_o,break + (q_t - q_i,break) x ratio; it
-// re-engages on opening), spread control, and per-finger "reached" and "stuck" flags. Joint motors are Bullet velocity motors with a torque ceiling, as the hand's own servo
-// loops are velocity loops with current limits.
+// re-engages on opening), spread control, and per-finger "reached" and "stuck" flags. Joint
+// motors are Bullet velocity motors with a torque ceiling, as the hand's own servo loops are
+// velocity loops with current limits.
 #pragma once
 
 #include <vector>
@@ -54,7 +55,7 @@ class FingerController {
   // One control cycle: motor commands for the next physics steps.
   void update(double dt_s);
 
-  double innerPosition(int finger) const;   // rad (true joint state: the hand's own encoders)
+  double innerPosition(int finger) const;   // rad, the inner joint's true angle
   double outerPosition(int finger) const;   // rad
   // The motor's position in inner-joint units (the hand's motor encoder; what a target is
   // compared with): the inner joint while coupled, and after a breakaway the inner angle there

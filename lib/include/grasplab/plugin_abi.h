@@ -95,7 +95,7 @@ typedef struct grasplab_sensor_frame {
   double wrist_force_n[3];                      /* sensor frame: the arm's force on the hand */
   double wrist_torque_nm[3];                    /* sensor frame, about the sensor origin */
   int32_t strain_counts[GRASPLAB_FINGERS];      /* raw 0..4095 */
-  double finger_inner_rad[GRASPLAB_FINGERS];    /* finger encoders */
+  double finger_inner_rad[GRASPLAB_FINGERS];    /* finger joint angles (see finger_motor_rad) */
   double finger_outer_rad[GRASPLAB_FINGERS];
   double spread_rad;
   uint8_t finger_reached[GRASPLAB_FINGERS];     /* finger controller flags */
@@ -130,7 +130,7 @@ typedef struct grasplab_command {
   int32_t twist_frame;                          /* 0: palm, 1: world */
   double twist_linear_mps[3];                   /* palm frame origin's velocity */
   double twist_angular_radps[3];
-  double finger_target_rad[GRASPLAB_FINGERS];   /* inner-joint targets */
+  double finger_target_rad[GRASPLAB_FINGERS];   /* motor targets, inner-joint units (finger_motor_rad) */
   double spread_target_rad;
   double finger_torque_limit_nm[GRASPLAB_FINGERS];
 } grasplab_command;
