@@ -330,6 +330,59 @@ TEST(OperationalSpace, GravityCompensationWithZeroCommandHoldsTheHand) {
   EXPECT_LT(worst, 1e-3) << "the hand drifted " << worst * 1e3 << " mm";
 }
 
+// Palm rise speed (m/s) over the last half of `seconds` with the hand asked to rise at `speed`
+// while a constant `load` (N, world) pulls at the arm's tip link, which the controller's model
+// does not know (an object held in the hand).
+double riseSpeedUnderLoad(const OscParams& params, const btVector3& load, double speed, double seconds, double* u = nullptr) {
+  ArmScene s = armScene(false, params);
+  s.osc->setHandTwist(Twist{btVector3(0, 0, speed), btVector3(0, 0, 0)}, TwistFrame::World);
+  const int cycles = static_cast<int>(std::lround(seconds / kControlDt));
+  const int steps_per_cycle = static_cast<int>(std::lround(kControlDt / s.world->settings().time_step_s));
+  double z_half = 0.0;
+  for (int c = 0; c < cycles; ++c) {
+    if (c == cycles / 2) z_half = s.osc->controlFramePose(s.encoders->positions()).getOrigin().z();
+    s.osc->update(s.encoders->positions(), s.encoders->velocities(), kControlDt);
+    s.fingers->update(kControlDt);
+    for (int k = 0; k < steps_per_cycle; ++k) {
+      s.rig.multibody->addLinkForce(s.rig.tip_link, load);
+      s.osc->applyTorques();
+      s.world->step();
+    }
+  }
+  if (u) *u = s.osc->heldLoadVelocity();
+  const double z_end = s.osc->controlFramePose(s.encoders->positions()).getOrigin().z();
+  return (z_end - z_half) / (seconds - (cycles / 2) * kControlDt);
+}
+
+TEST(OperationalSpace, AHeldLoadTheModelDoesNotKnowIsStillLiftedAtTheCommandedSpeed) {
+  // 16 N: the 1.65 kg shovel. Without the held-load compensation the velocity loop alone falls
+  // short by load / (operational inertia x gain); with it the hand rises as asked.
+  const btVector3 shovel(0, 0, -16.0);
+  const double speed = 0.06;
+  OscParams without;
+  without.load_integral_gain_per_s = 0.0;
+  const double slow = riseSpeedUnderLoad(without, shovel, speed, 1.5);
+  double u = 0.0;
+  const double compensated = riseSpeedUnderLoad(OscParams{}, shovel, speed, 1.5, &u);
+  EXPECT_LT(slow, 0.5 * speed) << "the uncompensated arm rose at " << slow << " m/s";
+  EXPECT_NEAR(compensated, speed, 0.05 * speed) << "the compensated arm rose at " << compensated << " m/s";
+  EXPECT_GT(u, 0.02) << "held-load velocity " << u << " m/s";
+  // No load: the compensation stays out of the way.
+  const double free = riseSpeedUnderLoad(OscParams{}, btVector3(0, 0, 0), speed, 1.5, &u);
+  EXPECT_NEAR(free, speed, 0.02 * speed);
+  EXPECT_LT(u, 2e-3) << "held-load velocity with no load " << u << " m/s";
+}
+
+TEST(OperationalSpace, AHandPressedOnTheTableDoesNotWindTheLoadCompensationUp) {
+  // One-sided: a support surface pushes the hand up, never down, so pressing on it leaves u at 0
+  // (an integral in every direction stored the landing's push and pinned the fingers down).
+  ArmScene s = armScene(true);
+  s.osc->setHandTwist(Twist{btVector3(0, 0, -0.05), btVector3(0, 0, 0)}, TwistFrame::World);
+  double worst = 0.0;
+  s.run(2.0, [&](int) { worst = std::max(worst, s.osc->heldLoadVelocity()); });
+  EXPECT_LT(worst, 1e-3) << "held-load velocity reached " << worst << " m/s while pressing on the table";
+}
+
 TEST(OperationalSpace, NullspaceMotionMovesTheJointsNotTheHand) {
   OscParams p;
   p.nullspace_gain = 0.0;

@@ -96,6 +96,22 @@ TEST(BrokenPlugins, APrimitiveThatNeverFinishesEndsAtItsTimeBudget) {
   EXPECT_NEAR(o.duration_s, 0.5, 0.01);
 }
 
+TEST(PluginHost, AStopConditionEndsThePrimitiveBeforeItsBudget) {
+  // The trial's judge stops a primitive once the object has fallen off the table (there is no
+  // floor; the fall would otherwise run on until the blow-up check calls it a sim_error).
+  test::TableScene scene;
+  PluginRegistry registry({GRASPLAB_TEST_PLUGIN_DIR});
+  auto lib = registry.find("broken_never_finishes");
+  ASSERT_TRUE(lib);
+  std::vector<std::string> problems;
+  PrimitiveInstance instance(lib, resolveParameters(lib->description(), {}, problems));
+  int cycles = 0;
+  const PrimitiveOutcome o = runPrimitive(*scene.session, instance, 5.0, {}, [&] { return ++cycles >= 100; });
+  EXPECT_EQ(o.outcome, "stopped");
+  EXPECT_EQ(cycles, 100);
+  EXPECT_NEAR(o.duration_s, 100 * scene.session->params().control_period_s, 1e-9);
+}
+
 TEST(PluginHost, TheCommandThatComesWithSucceededIsApplied) {
   // A grasp's last cycle stops its last finger and sets its squeeze; the next primitive starts
   // from that (it was dropped before 2026-12-16, which left a thumb at its closing torque).

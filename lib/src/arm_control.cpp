@@ -65,6 +65,8 @@ struct OperationalSpaceController::Impl {
   std::vector<double> extra_null;
   btTransform reference;    // control frame in base, integrated command
   std::vector<double> prev_qdot_d;
+  btVector3 up_base{0, 0, 1};  // unit, against gravity, base frame
+  double held_load_velocity = 0.0;  // u, m/s along up_base
   bool have_prev = false;
   std::vector<double> payload_q;  // hand joint positions the payload was computed at
 
@@ -95,6 +97,7 @@ OperationalSpaceController::OperationalSpaceController(const HandArmRig& rig, co
   if (!mb.hasFixedBase()) throw std::invalid_argument("OperationalSpaceController: the arm needs a fixed base");
   s.world_T_base = mb.getBaseWorldTransform();
   s.gravity_base = toKdl(s.world_T_base.getBasis().transpose() * gravity_world);
+  if (gravity_world.length() > 0) s.up_base = -(s.world_T_base.getBasis().transpose() * gravity_world).normalized();
   for (int l = rig.tip_link; l >= 0; l = mb.getParent(l)) s.path.push_back(l);
   std::reverse(s.path.begin(), s.path.end());
   std::vector<int> movable;
@@ -132,6 +135,8 @@ OperationalSpaceController::OperationalSpaceController(const HandArmRig& rig, co
 
 OperationalSpaceController::~OperationalSpaceController() = default;
 
+double OperationalSpaceController::heldLoadVelocity() const { return impl_->held_load_velocity; }
+
 int OperationalSpaceController::dof() const { return static_cast<int>(impl_->rig.arm_links.size()); }
 
 void OperationalSpaceController::refreshPayload() {
@@ -164,6 +169,7 @@ void OperationalSpaceController::reset(const std::vector<double>& q) {
   s.command = Twist{};
   s.target = Twist{};
   s.have_prev = false;
+  s.held_load_velocity = 0.0;
   std::fill(qdot_d_.begin(), qdot_d_.end(), 0.0);
 }
 
@@ -223,10 +229,20 @@ const std::vector<double>& OperationalSpaceController::update(const std::vector<
     const double a = e_rot.length();
     s.reference.setBasis(btMatrix3x3(btQuaternion(e_rot / a, a)) * actual.getBasis());
   }
-  const btVector3 v = s.command.linear + s.params.pose_hold_gain_per_s * e_pos;
+  const btVector3 v_asked = s.command.linear + s.params.pose_hold_gain_per_s * e_pos;
   const btVector3 om = s.command.angular + s.params.pose_hold_gain_per_s * e_rot;
 
   Eigen::Matrix<double, 6, Eigen::Dynamic> J = j.data;
+  // Held-load compensation: integrate the upward velocity the hand falls short of (one-sided).
+  if (s.params.load_integral_gain_per_s > 0) {
+    Eigen::VectorXd qdot_now(static_cast<Eigen::Index>(n));
+    for (std::size_t i = 0; i < n; ++i) qdot_now(static_cast<Eigen::Index>(i)) = qdot[i];
+    const Eigen::Vector3d v_now = J.topRows(3) * qdot_now;
+    const double shortfall = v_asked.dot(s.up_base) - btVector3(v_now.x(), v_now.y(), v_now.z()).dot(s.up_base);
+    s.held_load_velocity = std::clamp(s.held_load_velocity + s.params.load_integral_gain_per_s * shortfall * dt_s, 0.0,
+                                      s.params.load_integral_max_mps);
+  }
+  const btVector3 v = v_asked + s.up_base * s.held_load_velocity;
   Eigen::Matrix<double, 6, 1> xdot;
   xdot << v.x(), v.y(), v.z(), om.x(), om.y(), om.z();
   const double mu2 = s.params.pseudoinverse_damping * s.params.pseudoinverse_damping;

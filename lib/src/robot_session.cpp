@@ -257,7 +257,8 @@ bool RobotSession::simulationFailed() const {
 }
 
 PrimitiveOutcome runPrimitive(RobotSession& session, PrimitiveInstance& primitive, double time_budget_s,
-                              const std::function<void(const grasplab_sensor_frame&, const PrimitiveStep&)>& each_cycle) {
+                              const std::function<void(const grasplab_sensor_frame&, const PrimitiveStep&)>& each_cycle,
+                              const std::function<bool()>& stop_when) {
   PrimitiveOutcome out;
   out.primitive = primitive.description().name;
   const double dt = session.params().control_period_s;
@@ -294,6 +295,12 @@ PrimitiveOutcome runPrimitive(RobotSession& session, PrimitiveInstance& primitiv
     session.actuate(step.command);
     session.advance();
     t += dt;
+    if (stop_when && stop_when()) {
+      out.code = GRASPLAB_FAILED;
+      out.outcome = "stopped";
+      out.reason = "the host stopped the primitive";
+      break;
+    }
     if (session.simulationFailed()) {
       out.code = GRASPLAB_FAILED;
       out.outcome = "sim_error";

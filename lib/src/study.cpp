@@ -277,7 +277,8 @@ TraceCsv::TraceCsv() {
           "hand_vx,hand_vy,hand_vz,hand_wx,hand_wy,hand_wz,finger_q_1,finger_q_2,finger_q_3,"
           "finger_target_1,finger_target_2,finger_target_3,reached_1,reached_2,reached_3,stuck_1,stuck_2,stuck_3,"
           "broken_away_1,broken_away_2,broken_away_3,"
-          "palm_height,object_x,object_y,object_z,object_qx,object_qy,object_qz,object_qw,object_elevation_deg\n";
+          "palm_height,object_x,object_y,object_z,object_qx,object_qy,object_qz,object_qw,object_elevation_deg,"
+          "finger_motor_1,finger_motor_2,finger_motor_3\n";
   out_ << std::setprecision(6);
 }
 
@@ -295,7 +296,9 @@ void TraceCsv::add(const TraceRow& r) {
   for (int v : r.finger_broken_away) out_ << ',' << v;
   out_ << ',' << r.palm_height << ',' << r.object_x << ',' << r.object_y << ',' << r.object_z;
   for (double v : r.object_q) out_ << ',' << v;
-  out_ << ',' << r.object_elevation_deg << '\n';
+  out_ << ',' << r.object_elevation_deg;
+  for (double v : r.finger_motor) out_ << ',' << v;
+  out_ << '\n';
 }
 
 void TraceCsv::write(const std::string& path) const { writeFileAtomically(path, out_.str()); }

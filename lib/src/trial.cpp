@@ -37,6 +37,10 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// An object whose centre of mass is this far below where it lay on the table has left the table
+// (no object rests on the table with its centre of mass 5 cm lower than it started).
+constexpr double kFallenOffTheTableM = 0.05;
+
 SourceLocation specLocation(const ExperimentSpec& spec, const SourceLocation& where, const std::string& element) {
   SourceLocation w = where;
   if (w.file.empty()) w.file = spec.source_file.empty() ? "<experiment>" : spec.source_file;
@@ -514,6 +518,9 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
     const btVector3 palm_before = session.truePalmPose().getOrigin();
     const btVector3 object_before = comOf();
     double max_rise = riseOf();
+    // The scene has no floor: an object pushed off the table's edge would fall until the blow-up
+    // check calls it a sim_error. The judge ends the primitive once it is below the table instead.
+    auto fellOffTheTable = [&] { return riseOf() < -kFallenOffTheTableM; };
     const PrimitiveOutcome o = runPrimitive(session, instance, step.spec.time_budget_s, [&](const grasplab_sensor_frame& f, const PrimitiveStep& s) {
       const GroundTruthContacts c = measureContactForces(world.bullet(), session.rig());
       rec.peak_fingertip_force_n = std::max(rec.peak_fingertip_force_n, c.peak_finger_force_n);
@@ -533,6 +540,7 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
         }
         row.finger_q[i] = f.finger_inner_rad[i];
         row.finger_target[i] = session.fingers().target(i);
+        row.finger_motor[i] = f.finger_motor_rad[i];
         row.finger_reached[i] = f.finger_reached[i];
         row.finger_stuck[i] = f.finger_stuck[i];
         row.finger_broken_away[i] = f.finger_broken_away[i];
@@ -544,7 +552,7 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
       row.object_q[0] = q.x(), row.object_q[1] = q.y(), row.object_q[2] = q.z(), row.object_q[3] = q.w();
       row.object_elevation_deg = elevation(object.rootPose().getBasis() * long_axis, normal) * 180.0 / M_PI;
       trace(row);
-    });
+    }, fellOffTheTable);
     rec.durations_s.emplace_back(name, o.duration_s);
     for (const auto& [k, v] : o.metrics) rec.metrics.emplace_back(name + "." + k, v);
     rec.state_hashes.emplace_back(world.time(), world.stateHash());
@@ -553,6 +561,12 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
       for (const auto& [k, v] : o.metrics)
         if (k.rfind("touch_order_", 0) == 0 && v > 0) order += (order.empty() ? "" : ",") + std::to_string(static_cast<int>(v));
       rec.touch_order = order;
+    }
+    if (o.outcome == "stopped") {
+      rec.failed_step = name;
+      rec.object_rise_m = riseOf();
+      finish(max_rise < 0.02 ? "missed" : "dropped", name + ": the object fell off the table");
+      return rec;
     }
     if (o.outcome != "succeeded") {
       std::string reason;
@@ -606,7 +620,7 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
       const bool resting = std::fabs(riseOf()) < 0.01;
       std::string problem;
       if (!resting)
-        problem = riseOf() < -0.05 ? "the object fell off the table"
+        problem = fellOffTheTable() ? "the object fell off the table"
                                    : "the object is not resting on the table (" + std::to_string(riseOf() * 1e3) + " mm above its start)";
       else if (rec.placement_error_m > spec.success.release_tolerance_m)
         problem = "placed " + std::to_string(rec.placement_error_m * 1e3) + " mm from where it was carried";

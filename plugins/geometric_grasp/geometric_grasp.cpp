@@ -26,7 +26,7 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
     using grasplab::plugin::real;
     grasplab::plugin::PrimitiveInfo i;
     i.name = "geometric_grasp";
-    i.version = "1.2.0";
+    i.version = "1.3.0";
     i.description = "Geometric planner baseline: plan a force-closure grasp clear of the table, execute it with position control";
     i.parameters = {
         // The planner (defaults equal GraspPlannerParams{}; a test checks that they stay equal).
@@ -65,7 +65,7 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
         grasplab::plugin::boolean("stop_when_blocked", false, "a finger that stops progressing (blocked, no strain) counts as in contact (as compliant_grasp: off)"),
         grasplab::plugin::boolean("squeeze_together", false,
                                   "fingers hold where they touch until every finger touched or closed, then squeeze together (false: each squeezes at once)"),
-        real("squeeze_rad", 0.3, 0.0, 1.0, "rad", "a stopped finger's squeeze target lies this far past its contact, so it keeps pressing"),
+        real("squeeze_rad", 0.45, 0.0, 1.0, "rad", "a stopped finger's squeeze target lies this far past its contact, so it keeps pressing (README: 0.3 / 0.45 / 0.6 measured)"),
         real("squeeze_time_s", 0.3, 0.0, 5.0, "s", "squeeze this long before the grasp counts as done"),
         real("timeout_s", 40.0, 0.1, 300.0, "s", "fails with timeout after this long"),
     };
@@ -262,7 +262,7 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
   double phase_start_ = 0.0;
   grasplab::plugin::PoseServo servo_;
   double move_speed_ = 0.08, approach_speed_ = 0.03;
-  double move_timeout_ = 8.0, overshoot_ = 0.3, close_step_ = 0.03, threshold_ = 400, torque_ = 0.7, squeeze_ = 0.3, timeout_ = 40.0;
+  double move_timeout_ = 8.0, overshoot_ = 0.3, close_step_ = 0.03, threshold_ = 400, torque_ = 0.7, squeeze_ = 0.45, timeout_ = 40.0;
   double closing_torque_ = 0.45, squeeze_time_ = 0.3, squeeze_start_ = 0.0;
   bool stop_when_blocked_ = false, squeeze_together_ = false, squeezing_ = false, synchronized_ = true;
   double closing_speed_ = 0.75, closing_duration_ = 0.0;

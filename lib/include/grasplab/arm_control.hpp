@@ -1,6 +1,8 @@
 // Velocity-based operational-space control of the hand through the arm (paper Eq. 1 and 2):
 //   qdot_d = J+ xdot_d + lambda (I - J+ J) grad H(q)        (H: joint-limit avoidance)
 //   tau    = M(q) qddot_d + C(q, qdot) + g(q) + K (qdot_d - qdot),   K = k M(q)
+// with xdot_d = commanded twist + pose-hold correction + u * up (u >= 0, see OscParams::
+// load_integral_gain_per_s: the held load the model does not know, learnt along the vertical).
 // with M, C, g and J from Orocos KDL, built from the same btMultiBody that Bullet simulates (so
 // the controller's model is the simulated one), and the hand beyond the arm's tip lumped into
 // the last link at its current finger configuration.
@@ -32,6 +34,16 @@ struct OscParams {
   double pose_hold_gain_per_s = 10.0;    // drift correction toward the integrated command
   double pose_hold_max_error_m = 0.003;  // the correction saturates here (no wind-up)
   double pose_hold_max_error_rad = 0.03;
+  // Held-load compensation (one-sided integral action along world up). An object in the hand
+  // is a load the model does not know: 16 N (the 1.65 kg shovel) slows the hand by
+  // load / (operational inertia x gain), about 9 cm/s, more than a lift commands, and the hand
+  // stalls. u (m/s, in [0, load_integral_max_mps]) integrates how much slower upward the hand
+  // moves than asked, at this gain (1/s; 0: off; gain/4 makes the loop critically damped), and is
+  // added to the vertical velocity asked of the joints. One-sided on purpose: a support surface
+  // can only push the hand up, so a hand blocked on the table never winds it up (an integral in
+  // every direction stored the landing's push and pinned the fingers to the table).
+  double load_integral_gain_per_s = 15.0;
+  double load_integral_max_mps = 0.25;   // about 45 N of load at the WAM's 3 kg vertical inertia
   double max_qddot_radps2 = 50.0;        // clamp on the differentiated qdot_d
   // The commanded twist is reached at most this quickly (a step in the command would shake the
   // hand and show up as inertial force at the wrist sensor).
@@ -73,6 +85,8 @@ class OperationalSpaceController {
   void refreshPayload();
   int dof() const;
   const std::vector<double>& lastDesiredVelocity() const { return qdot_d_; }
+  // The held-load compensation u (m/s along world up, >= 0).
+  double heldLoadVelocity() const;
 
  private:
   struct Impl;

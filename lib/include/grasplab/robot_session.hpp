@@ -111,7 +111,8 @@ class RobotSession {
 struct PrimitiveOutcome {
   std::string primitive;
   int code = GRASPLAB_RUNNING;   // SUCCEEDED, FAILED, PLUGIN_ERROR (or RUNNING on timeout)
-  std::string outcome;           // "succeeded", a failure class, "plugin_error", "timeout", "sim_error"
+  std::string outcome;           // "succeeded", a failure class, "plugin_error", "timeout", "sim_error",
+                                 // "stopped" (the host's stop_when ended it)
   std::string reason;            // the plugin's text
   double duration_s = 0.0;
   std::vector<std::pair<std::string, double>> metrics;
@@ -121,7 +122,10 @@ struct PrimitiveOutcome {
 // The command returned with `succeeded` is applied (not stepped): it is the robot's state when
 // the next primitive starts.
 // `each_cycle` (optional) sees every frame and command, for traces.
+// `stop_when` (optional) is asked after every control cycle, before the blow-up check; true ends
+// the primitive as "stopped" (a judge watching ground truth: the object fell off the table).
 PrimitiveOutcome runPrimitive(RobotSession& session, PrimitiveInstance& primitive, double time_budget_s,
-                              const std::function<void(const grasplab_sensor_frame&, const PrimitiveStep&)>& each_cycle = {});
+                              const std::function<void(const grasplab_sensor_frame&, const PrimitiveStep&)>& each_cycle = {},
+                              const std::function<bool()>& stop_when = {});
 
 }  // namespace grasplab

@@ -93,7 +93,9 @@ struct TraceRow {
   int strain[3]{};                       // counts
   int contact[3]{};                      // ground truth: finger touches anything (0/1)
   double hand_v[3]{}, hand_w[3]{};       // commanded palm twist, m/s and rad/s
-  double finger_q[3]{}, finger_target[3]{};  // inner joints, rad
+  double finger_q[3]{};                  // inner joint angles, rad
+  double finger_target[3]{};             // finger motor targets, rad in inner-joint units
+  double finger_motor[3]{};              // finger motor positions, same units (> finger_q after a breakaway)
   int finger_reached[3]{}, finger_stuck[3]{}, finger_broken_away[3]{};  // finger controller flags
   double palm_height = 0.0;              // m above the true table top (palm origin)
   double object_x = 0.0, object_y = 0.0, object_z = 0.0;  // m, object centre of mass, world
