@@ -28,7 +28,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     using grasplab::plugin::real;
     grasplab::plugin::PrimitiveInfo i;
     i.name = "compliant_grasp";
-    i.version = "1.1.0";
+    i.version = "1.2.0";
     i.description = "Force-compliant pinch or envelop grasp from the support surface (Algorithm 2)";
     i.parameters = {
         grasplab::plugin::choice("mode", "pinch,envelop", 0, "pinch: stop at object contact; envelop: then close around it"),
@@ -40,6 +40,8 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
                                  "closing: object contact only when S - S_ref exceeds the threshold; either: |S - S_ref|"),
         grasplab::plugin::boolean("stop_when_blocked", false,
                                   "also stop a finger that is blocked (not progressing) without strain (on: the thumb, stuck on the table, stopped before reaching the object)"),
+        real("blocked_lag_rad", 0.0, 0.0, 2.0, "rad",
+             "pinch: once a finger stopped on the object by strain, a finger whose motor lags its waypoint by more than this (blocked on the object below the strain threshold) stops as if on it; 0: off"),
         real("reference_delay_s", 0.15, 0.0, 2.0, "s",
              "strain references follow the readings this long after the start (the landing press eases as the tips start to slide)"),
         real("attractive_force_n", 4.0, -10.0, 30.0, "N",
@@ -69,6 +71,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     threshold_ = p.get("strain_threshold_counts");
     either_direction_ = p.getInt("contact_direction") == 1;
     stop_when_blocked_ = p.get("stop_when_blocked") != 0.0;
+    blocked_lag_ = p.get("blocked_lag_rad");
     reference_delay_ = p.get("reference_delay_s");
     attractive_ = p.get("attractive_force_n");
     compliance_.configure(p);
@@ -89,6 +92,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
       const std::size_t i = static_cast<std::size_t>(f);
       strain_ref_[i] = frame.strain(f);
       stopped_[i] = false;
+      pressed_[i] = false;
       contact_time_[i] = -1.0;
       waypoint_[i] = std::min(final_, frame.fingerMotor(f) + step_);
     }
@@ -121,7 +125,12 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
       // Envelop: a blocked finger has done its part of the pinch (the envelop closes every finger
       // fully afterwards), so it always counts.
       const bool blocked = (stop_when_blocked_ || envelop_) && frame.fingerStuck(f);
-      if (!stopped_[i] && !enveloping_ && !squeezing_ && (pressed || blocked)) {
+      // A finger the waypoints have passed by (each time it was flagged stuck) while another one
+      // already presses the object is blocked by the object too, below the strain threshold.
+      const bool lagging = blocked_lag_ > 0 && !envelop_ && (pressed_[0] || pressed_[1] || pressed_[2]) &&
+                           waypoint_[i] - frame.fingerMotor(f) > blocked_lag_;
+      if (!stopped_[i] && !enveloping_ && !squeezing_ && (pressed || blocked || lagging)) {
+        pressed_[i] = pressed;
         stopped_[i] = true;
         stopped_now[i] = true;
         contact_time_[i] = frame.time();
@@ -218,6 +227,8 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     return true;
   }
 
+  double blocked_lag_ = 0.0;
+  std::array<bool, 3> pressed_{};
   bool envelop_ = false, enveloping_ = false, sent_torque_ = false, either_direction_ = true, stop_when_blocked_ = false;
   double final_ = 2.3, step_ = 0.03, threshold_ = 400, attractive_ = 4;
   double grasp_torque_ = 0.7, closing_torque_ = 0.45, squeeze_ = 0.6, envelop_torque_ = 1.4, envelop_push_ = 12, timeout_ = 8;
