@@ -235,9 +235,7 @@ const std::vector<double>& OperationalSpaceController::update(const std::vector<
   Eigen::Matrix<double, 6, Eigen::Dynamic> J = j.data;
   // Held-load compensation: integrate the upward velocity the hand falls short of (one-sided).
   if (s.params.load_integral_gain_per_s > 0) {
-    Eigen::VectorXd qdot_now(static_cast<Eigen::Index>(n));
-    for (std::size_t i = 0; i < n; ++i) qdot_now(static_cast<Eigen::Index>(i)) = qdot[i];
-    const Eigen::Vector3d v_now = J.topRows(3) * qdot_now;
+    const Eigen::Vector3d v_now = J.topRows(3) * Eigen::Map<const Eigen::VectorXd>(qdot.data(), static_cast<Eigen::Index>(n));
     const double shortfall = v_asked.dot(s.up_base) - btVector3(v_now.x(), v_now.y(), v_now.z()).dot(s.up_base);
     s.held_load_velocity = std::clamp(s.held_load_velocity + s.params.load_integral_gain_per_s * shortfall * dt_s, 0.0,
                                       s.params.load_integral_max_mps);

@@ -40,6 +40,8 @@ namespace fs = std::filesystem;
 // An object whose centre of mass is this far below where it lay on the table has left the table
 // (no object rests on the table with its centre of mass 5 cm lower than it started).
 constexpr double kFallenOffTheTableM = 0.05;
+// An object that never rose this far with the hand was `missed`; one that did and was lost, `dropped`.
+constexpr double kLeftTheTableM = 0.02;
 
 SourceLocation specLocation(const ExperimentSpec& spec, const SourceLocation& where, const std::string& element) {
   SourceLocation w = where;
@@ -565,7 +567,7 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
     if (o.outcome == "stopped") {
       rec.failed_step = name;
       rec.object_rise_m = riseOf();
-      finish(max_rise < 0.02 ? "missed" : "dropped", name + ": the object fell off the table");
+      finish(max_rise < kLeftTheTableM ? "missed" : "dropped", name + ": the object fell off the table");
       return rec;
     }
     if (o.outcome != "succeeded") {
@@ -594,7 +596,7 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
       rec.transport_error_m = lag.length();
       if (rec.object_rise_m < spec.success.lift_height_m) {
         rec.failed_step = name;
-        const bool never_left = max_rise < 0.02;
+        const bool never_left = max_rise < kLeftTheTableM;
         finish(never_left ? "missed" : "dropped",
                never_left ? "the object never left the table (rose " + std::to_string(max_rise * 1e3) + " mm)"
                           : "the object rose " + std::to_string(max_rise * 1e3) + " mm, then fell to " + std::to_string(rec.object_rise_m * 1e3) + " mm");
