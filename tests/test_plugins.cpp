@@ -64,13 +64,14 @@ TEST(PluginParameters, UnknownNamesWrongTypesAndRangesAreAllReported) {
   EXPECT_NE(problems[0].find("unknown choice 'grab'"), std::string::npos) << problems[0];
 }
 
-PrimitiveOutcome runBroken(const std::string& name, double budget_s, test::TableScene& scene) {
+PrimitiveOutcome runBroken(const std::string& name, double budget_s, test::TableScene& scene,
+                           const std::function<bool()>& stop_when = {}) {
   PluginRegistry registry({GRASPLAB_TEST_PLUGIN_DIR});
   auto lib = registry.find(name);
   EXPECT_TRUE(lib) << name;
   std::vector<std::string> problems;
   PrimitiveInstance instance(lib, resolveParameters(lib->description(), {}, problems));
-  return runPrimitive(*scene.session, instance, budget_s);
+  return runPrimitive(*scene.session, instance, budget_s, {}, stop_when);
 }
 
 PrimitiveOutcome runBroken(const std::string& name, double budget_s) {
@@ -100,13 +101,8 @@ TEST(PluginHost, AStopConditionEndsThePrimitiveBeforeItsBudget) {
   // The trial's judge stops a primitive once the object has fallen off the table (there is no
   // floor; the fall would otherwise run on until the blow-up check calls it a sim_error).
   test::TableScene scene;
-  PluginRegistry registry({GRASPLAB_TEST_PLUGIN_DIR});
-  auto lib = registry.find("broken_never_finishes");
-  ASSERT_TRUE(lib);
-  std::vector<std::string> problems;
-  PrimitiveInstance instance(lib, resolveParameters(lib->description(), {}, problems));
   int cycles = 0;
-  const PrimitiveOutcome o = runPrimitive(*scene.session, instance, 5.0, {}, [&] { return ++cycles >= 100; });
+  const PrimitiveOutcome o = runBroken("broken_never_finishes", 5.0, scene, [&] { return ++cycles >= 100; });
   EXPECT_EQ(o.outcome, "stopped");
   EXPECT_EQ(cycles, 100);
   EXPECT_NEAR(o.duration_s, 100 * scene.session->params().control_period_s, 1e-9);

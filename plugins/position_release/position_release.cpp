@@ -64,7 +64,6 @@ class PositionRelease final : public grasplab::plugin::Primitive {
     for (int f = 0; f < 3; ++f) lowest = std::min(lowest, (palm * frame.fingertip(f) - frame.surfacePoint()).dot(n));
     planned_descent_ = n.z() > 1e-6 ? std::clamp((lowest - tip_clearance_) / n.z(), 0.0, descent_) : descent_;
     place_ = palm.translation() - Vec3(0, 0, planned_descent_);
-    away_ = place_ + Vec3(0, 0, retract_);
     phase_ = Phase::Lower;
     descent_given_up_ = false;
   }
@@ -73,11 +72,9 @@ class PositionRelease final : public grasplab::plugin::Primitive {
     const double t = frame.time();
     switch (phase_) {
       case Phase::Lower:
-        if (servo_.moveTo(frame, place_, command) || t > move_timeout_) {
-          if (t > move_timeout_) {
-            place_ = frame.palmPose().translation();  // open where the hand stopped
-            descent_given_up_ = true;
-          }
+        descent_given_up_ = t > move_timeout_;
+        if (servo_.moveTo(frame, place_, command) || descent_given_up_) {
+          if (descent_given_up_) place_ = frame.palmPose().translation();  // open where the hand stopped
           away_ = place_ + Vec3(0, 0, retract_);
           phase_ = Phase::Open;
           open_since_ = t;
@@ -113,7 +110,7 @@ class PositionRelease final : public grasplab::plugin::Primitive {
   Phase phase_ = Phase::Lower;
   bool descent_given_up_ = false;
   grasplab::plugin::PoseServo servo_;
-  double descent_ = 0.15, open_ = 0.8, retract_ = 0.05, timeout_ = 20, open_since_ = 0, retract_since_ = 0, move_timeout_ = 8.0, tip_clearance_ = 0.012, planned_descent_ = 0.0;
+  double descent_ = 0.15, open_ = 0.3, retract_ = 0.05, timeout_ = 20, open_since_ = 0, retract_since_ = 0, move_timeout_ = 8.0, tip_clearance_ = 0.012, planned_descent_ = 0.0;
   Vec3 place_ = Vec3::Zero(), away_ = Vec3::Zero();
 };
 
