@@ -583,6 +583,67 @@ TEST(Fingers, TorqueSwitchBreaksAwayAtTheThresholdAndTheMotorsRemainingTravelClo
   EXPECT_NEAR(s.fingers->outerPosition(2), 0.6 / 3.0, 0.02);
 }
 
+// A load that pushed a broken-away outer link open past the coupling line (the drive yields at
+// its torque ceiling) must not be undone by closing that link when the finger is told to open:
+// closing it back onto the line swept released objects across the table. The inner link opens
+// down to the outer link instead, and the coupling re-engages there.
+// F3 broken away at the post, then its outer link pushed open past the coupling line by a load
+// (3 N m, twice its drive's ceiling); returns the outer angle (rad) the load left.
+double breakAwayAndPushTheOuterLinkOpen(HandScene& s) {
+  addPost(s);
+  s.fingers->setTarget(2, 2.2);
+  for (int c = 0; c < 1000; ++c) {
+    s.fingers->update(0.002);
+    s.world->step(2);
+  }
+  EXPECT_TRUE(s.fingers->brokenAway(2));
+  const int outer = s.rig.fingers[2].outer_link;
+  for (int c = 0; c < 250; ++c) {
+    s.fingers->update(0.002);
+    for (int k = 0; k < 2; ++k) {
+      s.rig.multibody->addJointTorque(outer, -3.0);
+      s.world->step(1);
+    }
+  }
+  const double pushed_open = s.fingers->outerPosition(2);
+  EXPECT_LT(pushed_open, s.fingers->innerPosition(2) / 3.0 - 0.1) << "the load should push the outer link past the coupling line";
+  return pushed_open;
+}
+
+// The most closed outer angle (rad) while F3 goes to `target_rad` for 2 s.
+double mostClosedOuterWhileMovingTo(HandScene& s, double target_rad) {
+  s.fingers->setTarget(2, target_rad);
+  double most_closed = s.fingers->outerPosition(2);
+  for (int c = 0; c < 1000; ++c) {
+    s.fingers->update(0.002);
+    s.world->step(2);
+    most_closed = std::max(most_closed, s.fingers->outerPosition(2));
+  }
+  return most_closed;
+}
+
+TEST(Fingers, OpeningNeverClosesAnOuterLinkALoadPushedOpen) {
+  HandScene s = handScene();
+  const double pushed_open = breakAwayAndPushTheOuterLinkOpen(s);
+  EXPECT_LT(mostClosedOuterWhileMovingTo(s, 0.0), pushed_open + 0.01) << "the outer link closed while the finger opened";
+  EXPECT_FALSE(s.fingers->brokenAway(2)) << "the coupling should re-engage";
+  EXPECT_NEAR(s.fingers->innerPosition(2), 0.0, 0.03);
+  EXPECT_NEAR(s.fingers->outerPosition(2), 0.0, 0.02);
+}
+
+// Opened only part-way (the target above where the coupling line meets the pushed-open outer
+// link), the inner link stops at its target and the finger stays broken away there.
+TEST(Fingers, OpeningPartWayStopsTheInnerLinkAtItsTarget) {
+  HandScene s = handScene();
+  const double pushed_open = breakAwayAndPushTheOuterLinkOpen(s);
+  const double target = std::max(1.0, 3.0 * pushed_open + 0.2);
+  ASSERT_LT(target, s.fingers->innerPosition(2) - 0.1) << "the target should open the inner link";
+  EXPECT_LT(mostClosedOuterWhileMovingTo(s, target), pushed_open + 0.01) << "the outer link closed while the finger opened";
+  EXPECT_NEAR(s.fingers->innerPosition(2), target, 0.03);
+  EXPECT_TRUE(s.fingers->reached(2));
+  EXPECT_TRUE(s.fingers->brokenAway(2)) << "the outer link never met the coupling line";
+}
+
 TEST(StrainGauges, AFreeFingerMovingInAirNeverCrossesTheThreshold) {
   HandScene s = handScene();  // hand upright, fingers swinging between 0.2 and 1.0 rad
   StrainGauges gauges(s.rig, StrainGaugeParams{}, 11);

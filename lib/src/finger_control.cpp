@@ -155,20 +155,40 @@ void FingerController::update(double dt_s) {
     }
     if (f.broken_away && opening && !f.reengaging) f.reengaging = true;
     if (f.broken_away) {
-      f.inner_motor->setVelocityTarget(0.0);
-      f.inner_velocity = 0.0;
       if (f.reengaging) {
-        // Bring the outer link back onto the coupling line, then re-engage.
-        const double coupled_qo = f.rig.coupling_ratio * q;
-        f.outer_motor->setVelocityTarget(ramp(
-            f.outer_velocity, approachVelocity(coupled_qo - qo, gain, params_.closing_speed_radps, params_.max_acceleration_radps2), dt_s));
-        if (std::fabs(qo - coupled_qo) < params_.reengage_tolerance_rad) {
+        // Re-engage where the outer link meets the coupling line, and nothing closes on the way:
+        // an outer link more closed than the line opens back onto it (the inner link held); one
+        // pushed more open than the line by a load (the drive yields at its torque ceiling) stays
+        // where it is while the inner link opens down to it. Closing it back onto the line
+        // instead swept a released object across the table (a Maglite rolled 29 cm).
+        const double ratio = f.rig.coupling_ratio;
+        const double coupled_qo = ratio * q;
+        if (qo >= coupled_qo || ratio <= 0.0) {
+          f.inner_velocity = 0.0;
+          f.outer_motor->setVelocityTarget(ramp(
+              f.outer_velocity, approachVelocity(coupled_qo - qo, gain, params_.closing_speed_radps, params_.max_acceleration_radps2), dt_s));
+        } else {
+          // The inner link goes no lower than its target: reached there first, the finger stays
+          // broken away from where it now is (the motor at its target, the outer link as it lies).
+          const double inner_goal = std::max(f.target, qo / ratio);
+          f.outer_motor->setVelocityTarget(ramp(f.outer_velocity, 0.0, dt_s));
+          ramp(f.inner_velocity, approachVelocity(inner_goal - q, gain, params_.closing_speed_radps, params_.max_acceleration_radps2), dt_s);
+          if (f.target > qo / ratio && std::fabs(f.target - q) < params_.reached_tolerance_rad) {
+            f.reengaging = false;
+            f.break_inner = q;
+            f.break_outer = qo;
+          }
+        }
+        f.inner_motor->setVelocityTarget(f.inner_velocity);
+        if (f.reengaging && std::fabs(qo - coupled_qo) < params_.reengage_tolerance_rad) {
           f.broken_away = false;
           f.reengaging = false;
           setCoupled(f, true);
           f.inner_motor->setMaxAppliedImpulse(f.torque_limit_nm * physics_dt_);
         }
       } else {
+        f.inner_motor->setVelocityTarget(0.0);
+        f.inner_velocity = 0.0;
         // The motor's remaining travel goes to the outer link through its own gearing: an inner
         // target `target` (the motor's position in inner-joint units) puts the outer link at
         // break_outer + (target - break_inner) x coupling_ratio, reached at the speed the outer

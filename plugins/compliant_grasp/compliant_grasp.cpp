@@ -28,7 +28,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     using grasplab::plugin::real;
     grasplab::plugin::PrimitiveInfo i;
     i.name = "compliant_grasp";
-    i.version = "1.2.0";
+    i.version = "1.3.0";
     i.description = "Force-compliant pinch or envelop grasp from the support surface (Algorithm 2)";
     i.parameters = {
         grasplab::plugin::choice("mode", "pinch,envelop", 0, "pinch: stop at object contact; envelop: then close around it"),
@@ -40,7 +40,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
                                  "closing: object contact only when S - S_ref exceeds the threshold; either: |S - S_ref|"),
         grasplab::plugin::boolean("stop_when_blocked", false,
                                   "also stop a finger that is blocked (not progressing) without strain (on: the thumb, stuck on the table, stopped before reaching the object)"),
-        real("blocked_lag_rad", 0.0, 0.0, 2.0, "rad",
+        real("blocked_lag_rad", 0.15, 0.0, 2.0, "rad",
              "pinch: once a finger stopped on the object by strain, a finger whose motor lags its waypoint by more than this (blocked on the object below the strain threshold) stops as if on it; 0: off"),
         real("reference_delay_s", 0.15, 0.0, 2.0, "s",
              "strain references follow the readings this long after the start (the landing press eases as the tips start to slide)"),
@@ -227,7 +227,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     return true;
   }
 
-  double blocked_lag_ = 0.0;
+  double blocked_lag_ = 0.15;
   std::array<bool, 3> pressed_{};
   bool envelop_ = false, enveloping_ = false, sent_torque_ = false, either_direction_ = true, stop_when_blocked_ = false;
   double final_ = 2.3, step_ = 0.03, threshold_ = 400, attractive_ = 4;

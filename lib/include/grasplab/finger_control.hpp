@@ -3,9 +3,12 @@
 // a fixed ratio until the TorqueSwitch breaks away (the inner link then holds while the motor's
 // remaining travel closes the outer link through its own gearing, 375:1 against the inner link's
 // 125:1, so an inner target q_t puts the outer link at q_o,break + (q_t - q_i,break) x ratio; it
-// re-engages on opening), spread control, and per-finger "reached" and "stuck" flags. Joint
-// motors are Bullet velocity motors with a torque ceiling, as the hand's own servo loops are
-// velocity loops with current limits.
+// re-engages on opening where the outer link meets the coupling line; nothing closes while a
+// finger opens: an outer link a load pushed open past the line stays while the inner link opens
+// down to it), spread control, and per-finger "reached" and "stuck" flags. Joint motors are
+// Bullet velocity motors with a torque ceiling, as the hand's own servo loops are velocity loops
+// with current limits; a load above the ceiling backdrives a finger (the real BH8-280's worm
+// drives do not yield: a one-sided hold standing for them was measured and not kept, README).
 #pragma once
 
 #include <vector>
