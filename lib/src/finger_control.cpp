@@ -170,10 +170,11 @@ void FingerController::update(double dt_s) {
         } else {
           // The inner link goes no lower than its target: reached there first, the finger stays
           // broken away from where it now is (the motor at its target, the outer link as it lies).
-          const double inner_goal = std::max(f.target, qo / ratio);
+          const double line_meets_outer = qo / ratio;  // inner angle (rad) where the line meets the outer link
+          const double inner_goal = std::max(f.target, line_meets_outer);
           f.outer_motor->setVelocityTarget(ramp(f.outer_velocity, 0.0, dt_s));
           ramp(f.inner_velocity, approachVelocity(inner_goal - q, gain, params_.closing_speed_radps, params_.max_acceleration_radps2), dt_s);
-          if (f.target > qo / ratio && std::fabs(f.target - q) < params_.reached_tolerance_rad) {
+          if (f.target > line_meets_outer && std::fabs(f.target - q) < params_.reached_tolerance_rad) {
             f.reengaging = false;
             f.break_inner = q;
             f.break_outer = qo;
