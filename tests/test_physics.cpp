@@ -5,6 +5,7 @@
 
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 
+#include "grasplab/ground_truth.hpp"
 #include "grasplab/scene.hpp"
 #include "grasplab/world.hpp"
 #include "test_support.hpp"
@@ -90,6 +91,25 @@ TEST_P(ObjectPhysics, DropFromTenCentimetresSettlesOnTheTable) {
   // 3.5 mm: with the cylinder-box pair perturbed only on first touch (PhysicsSettings), a 10 cm drop of
   // the pipe or the marker reaches 3.1 mm on impact (3.0 before); it rests afterwards.
   EXPECT_LT(worst_penetration, 3.5e-3) << GetParam() << " penetrated " << worst_penetration * 1e3 << " mm on impact";
+}
+
+// The judge's "lifted clear of the table" check (trial.cpp) reads the normal force between the
+// object and the table: an object resting there carries its weight on it, one in the air none.
+TEST_P(ObjectPhysics, ContactForceWithTheTableIsItsWeightAtRestAndNoneInTheAir) {
+  TableScene s = objectOnTable(GetParam(), 0.05);
+  double mass_kg = 0.0;
+  for (const auto& link : s.object->model().links) mass_kg += link.inertial.mass_kg;
+  const double weight_n = mass_kg * 9.81;
+  s.world->step(20);  // 20 ms of a 5 cm fall: still 3.7 cm up
+  EXPECT_EQ(contactForceBetween(s.world->bullet(), s.object->multibody(), s.table->multibody()), 0.0) << GetParam() << " in the air";
+  s.world->step(static_cast<int>(2.0 / s.world->settings().time_step_s));
+  double mean_n = 0.0;
+  const int samples = 200;
+  for (int i = 0; i < samples; ++i) {
+    s.world->step();
+    mean_n += contactForceBetween(s.world->bullet(), s.object->multibody(), s.table->multibody()) / samples;
+  }
+  EXPECT_NEAR(mean_n, weight_n, 0.05 * weight_n) << GetParam() << " at rest";
 }
 
 INSTANTIATE_TEST_SUITE_P(AllObjects, ObjectPhysics, ::testing::ValuesIn(kObjects),

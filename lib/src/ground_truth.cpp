@@ -31,4 +31,20 @@ GroundTruthContacts measureContactForces(btMultiBodyDynamicsWorld& world, const 
   return out;
 }
 
+double contactForceBetween(btMultiBodyDynamicsWorld& world, const btMultiBody& a, const btMultiBody& b) {
+  const double dt = world.getSolverInfo().m_timeStep;
+  btDispatcher* dispatcher = world.getDispatcher();
+  double force = 0.0;
+  for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
+    const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
+    const auto* c0 = btMultiBodyLinkCollider::upcast(manifold->getBody0());
+    const auto* c1 = btMultiBodyLinkCollider::upcast(manifold->getBody1());
+    if (!c0 || !c1) continue;
+    const bool between = (c0->m_multiBody == &a && c1->m_multiBody == &b) || (c0->m_multiBody == &b && c1->m_multiBody == &a);
+    if (!between) continue;
+    for (int k = 0; k < manifold->getNumContacts(); ++k) force += manifold->getContactPoint(k).getAppliedImpulse() / dt;
+  }
+  return force;
+}
+
 }  // namespace grasplab

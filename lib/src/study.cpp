@@ -278,7 +278,8 @@ TraceCsv::TraceCsv() {
           "finger_target_1,finger_target_2,finger_target_3,reached_1,reached_2,reached_3,stuck_1,stuck_2,stuck_3,"
           "broken_away_1,broken_away_2,broken_away_3,"
           "palm_height,object_x,object_y,object_z,object_qx,object_qy,object_qz,object_qw,object_elevation_deg,"
-          "finger_motor_1,finger_motor_2,finger_motor_3\n";
+          "finger_motor_1,finger_motor_2,finger_motor_3,"
+          "palm_x,palm_y,palm_z,palm_qx,palm_qy,palm_qz,palm_qw,palm_tilt_deg\n";
   out_ << std::setprecision(6);
 }
 
@@ -298,6 +299,9 @@ void TraceCsv::add(const TraceRow& r) {
   for (double v : r.object_q) out_ << ',' << v;
   out_ << ',' << r.object_elevation_deg;
   for (double v : r.finger_motor) out_ << ',' << v;
+  for (double v : r.palm_position) out_ << ',' << v;
+  for (double v : r.palm_q) out_ << ',' << v;
+  out_ << ',' << r.palm_tilt_deg;
   out_ << '\n';
 }
 

@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <set>
 
 #include "grasplab/assets.hpp"
@@ -42,6 +43,8 @@ namespace fs = std::filesystem;
 constexpr double kFallenOffTheTableM = 0.05;
 // An object that never rose this far with the hand was `missed`; one that did and was lost, `dropped`.
 constexpr double kLeftTheTableM = 0.02;
+// A contact carrying more normal force than this touches (the traces' contact flags use the same).
+constexpr double kTouchingN = 0.05;
 
 SourceLocation specLocation(const ExperimentSpec& spec, const SourceLocation& where, const std::string& element) {
   SourceLocation w = where;
@@ -483,12 +486,13 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
   hold.struct_size = sizeof hold;
   hold.flags = GRASPLAB_COMMAND_HAND_TWIST;
   hold.twist_frame = 1;
-  auto holdStill = [&](double seconds) {
+  auto holdStill = [&](double seconds, const std::function<void()>& after_each_cycle = {}) {
     const int cycles = static_cast<int>(std::lround(seconds / params.control_period_s));
     for (int i = 0; i < cycles; ++i) {
       session.actuate(hold);
       session.advance();
       if (session.simulationFailed()) return false;
+      if (after_each_cycle) after_each_cycle();
     }
     return true;
   };
@@ -535,7 +539,7 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
       for (int i = 0; i < 3; ++i) {
         row.wrist_force[i] = f.wrist_force_n[i];
         row.strain[i] = f.strain_counts[i];
-        row.contact[i] = i < static_cast<int>(c.finger_normal_force_n.size()) && c.finger_normal_force_n[static_cast<std::size_t>(i)] > 0.05;
+        row.contact[i] = i < static_cast<int>(c.finger_normal_force_n.size()) && c.finger_normal_force_n[static_cast<std::size_t>(i)] > kTouchingN;
         if (s.command.flags & GRASPLAB_COMMAND_HAND_TWIST) {
           row.hand_v[i] = s.command.twist_linear_mps[i];
           row.hand_w[i] = s.command.twist_angular_radps[i];
@@ -547,7 +551,12 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
         row.finger_stuck[i] = f.finger_stuck[i];
         row.finger_broken_away[i] = f.finger_broken_away[i];
       }
-      row.palm_height = (session.truePalmPose().getOrigin() - surface.getOrigin()).dot(normal);
+      const btTransform palm = session.truePalmPose();
+      row.palm_height = (palm.getOrigin() - surface.getOrigin()).dot(normal);
+      for (int i = 0; i < 3; ++i) row.palm_position[i] = palm.getOrigin()[i];
+      const btQuaternion palm_q = palm.getRotation();
+      row.palm_q[0] = palm_q.x(), row.palm_q[1] = palm_q.y(), row.palm_q[2] = palm_q.z(), row.palm_q[3] = palm_q.w();
+      row.palm_tilt_deg = std::acos(std::clamp(-palm.getBasis().getColumn(2).dot(normal) / normal.length(), btScalar(-1), btScalar(1))) * 180.0 / M_PI;
       const btVector3 com = comOf();
       row.object_x = com.x(), row.object_y = com.y(), row.object_z = com.z();
       const btQuaternion q = object.rootPose().getRotation();
@@ -584,7 +593,13 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
       return rec;
     }
     if (step.spec.role == "lift") {
-      if (!holdStill(spec.success.hold_s)) {
+      // Held clear of the table: an object that still rests on it at one end while its centre of
+      // mass rose (a long object pivoting about its far end, dragged through the carry) was not lifted.
+      double table_force_while_held_n = 0.0;
+      const bool held = holdStill(spec.success.hold_s, [&] {
+        table_force_while_held_n = std::max(table_force_while_held_n, contactForceBetween(world.bullet(), object.multibody(), table.multibody()));
+      });
+      if (!held) {
         finish("sim_error", "the simulation blew up while holding after the lift");
         return rec;
       }
@@ -600,6 +615,12 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
         finish(never_left ? "missed" : "dropped",
                never_left ? "the object never left the table (rose " + std::to_string(max_rise * 1e3) + " mm)"
                           : "the object rose " + std::to_string(max_rise * 1e3) + " mm, then fell to " + std::to_string(rec.object_rise_m * 1e3) + " mm");
+        return rec;
+      }
+      if (table_force_while_held_n > kTouchingN) {
+        rec.failed_step = name;
+        finish("missed", "the object was not lifted clear of the table: its centre of mass rose " + std::to_string(rec.object_rise_m * 1e3) +
+                             " mm but it still rested on the table (up to " + std::to_string(table_force_while_held_n) + " N) while held");
         return rec;
       }
       if (rec.transport_error_m > spec.success.transport_tolerance_m) {

@@ -101,7 +101,8 @@ struct MethodSpec {
 // When a trial is a success. Evaluated on ground truth, after the steps with the matching role.
 struct SuccessSpec {
   double lift_height_m = 0.10;        // object rise after the lift step, m
-  double hold_s = 0.5;                // s held still after the lift before the rise is checked again
+  double hold_s = 0.5;                // s held still after the lift before the rise is checked again; the
+                                      // object must touch the table nowhere during it (else `missed`)
   double transport_tolerance_m = 0.03;  // m; how far the object may lag the hand's carry (horizontal)
   double release_tolerance_m = 0.01;  // m; placement error, horizontal, against where it was carried
   double release_tilt_tolerance_rad = 5.0 * 3.14159265358979323846 / 180.0;  // rad; "upright where upright"

@@ -24,4 +24,8 @@ struct GroundTruthContacts {
 // and on the palm, against anything outside the robot.
 GroundTruthContacts measureContactForces(btMultiBodyDynamicsWorld& world, const HandArmRig& rig);
 
+// The total normal force of the last step's contacts between two multibodies (any of their
+// links), N; 0 when they do not touch.
+double contactForceBetween(btMultiBodyDynamicsWorld& world, const btMultiBody& a, const btMultiBody& b);
+
 }  // namespace grasplab

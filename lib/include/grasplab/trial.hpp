@@ -102,6 +102,10 @@ struct TraceRow {
   double object_q[4]{0, 0, 0, 1};        // object root link orientation, world, quaternion x, y, z, w
   double object_elevation_deg = 0.0;     // angle between the object's long axis and the true table
                                          // plane, deg (0 lying flat, 90 standing on end; unsigned)
+  double palm_position[3]{};             // m, true palm origin, world
+  double palm_q[4]{0, 0, 0, 1};          // true palm orientation, world, quaternion x, y, z, w
+  double palm_tilt_deg = 0.0;            // angle between the palm's approach axis (palm z) and the true
+                                         // table's downward normal, deg (0 palm facing straight down)
 };
 using TraceSink = std::function<void(const TraceRow&)>;
 
