@@ -256,9 +256,8 @@ steps = [
 
 // At zero error the baseline plans every trial and closes its fingers on the object; returns in
 // how many of four seeded trials the object was lifted clear of the table (lift only, no
-// release): the Maglite 4 of 4 today (3 of 4 before the judge's table-contact check of
-// 2026-12-17 and the finger re-engagement), the hammer none; in the studies see README,
-// "Compliant versus geometric".
+// release): today the Maglite 4 of 4, the hammer none; in the studies see README, "Compliant
+// versus geometric".
 int baselineLifts(const std::string& object) {
   const PluginRegistry registry({GRASPLAB_BUILT_PLUGIN_DIR});
   const CompiledStudy study = compileStudy(baselineStudy(object, ""), registry);
@@ -293,8 +292,9 @@ TEST(GeometricBaseline, PlansEveryTrialAndLiftsTheMagliteAtZeroError) {
 
 // The hammer: planned and closed on in every trial, but not lifted. Its centre of mass rises 13 cm
 // while the handle's far end stays on the table (the hammer pivots about 29 deg in the grasp);
-// until 2026-12-17 the judge counted that as a lift (3 of 4 here, 20 of 30 in the comparison's
-// zero-error cell). Issue 6's bar (80% at zero error) is not met; README, "Compliant versus geometric".
+// before its table-contact check (2026-12-16, night) the judge counted that as a lift (3 of 4
+// here; 29 of 30 "lifted and carried" in the comparison's zero-error cell). Issue 6's bar (80% at
+// zero error) is not met; README, "Compliant versus geometric".
 TEST(GeometricBaseline, PlansEveryTrialAndClosesOnTheHammerAtZeroError) {
   const int lifts = baselineLifts("hammer");
   RecordProperty("successes_of_4", lifts);

@@ -539,7 +539,8 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
       for (int i = 0; i < 3; ++i) {
         row.wrist_force[i] = f.wrist_force_n[i];
         row.strain[i] = f.strain_counts[i];
-        row.contact[i] = i < static_cast<int>(c.finger_normal_force_n.size()) && c.finger_normal_force_n[static_cast<std::size_t>(i)] > kTouchingN;
+        row.finger_force[i] = i < static_cast<int>(c.finger_normal_force_n.size()) ? c.finger_normal_force_n[static_cast<std::size_t>(i)] : 0.0;
+        row.contact[i] = row.finger_force[i] > kTouchingN;
         if (s.command.flags & GRASPLAB_COMMAND_HAND_TWIST) {
           row.hand_v[i] = s.command.twist_linear_mps[i];
           row.hand_w[i] = s.command.twist_angular_radps[i];
