@@ -16,12 +16,11 @@ struct PipelineResult {
   double peak_force_n = 0.0;  // fingertip normal force during the grasp, ground truth
   double palm_force_n = 0.0;  // the object's normal force on the palm after the lift, ground truth
   btVector3 com_in_palm{0, 0, 0};  // object centre of mass in the palm frame after the lift, m
-  double table_force_n = 0.0;  // largest object-table normal force in the lift's last 0.5 s, ground truth
+  // Largest object-table normal force in the lift's last 0.5 s, ground truth: a long object whose
+  // centre of mass rose while its far end still rests on the table pivoted, it was not lifted (the
+  // trial judge's check, trial.cpp).
+  double table_force_n = 0.0;
 };
-
-// Held clear of the table: a long object whose centre of mass rose while its far end still rests
-// on the table pivoted, it was not lifted (the trial judge's check, trial.cpp).
-constexpr double kClearOfTheTableN = 0.05;
 
 PipelineResult pickUp(const std::string& object, const std::map<std::string, ParameterValue>& grasp_parameters,
                       double object_yaw = 0.0) {
@@ -48,7 +47,8 @@ PipelineResult pickUp(const std::string& object, const std::map<std::string, Par
   r.lift = runPrimitive(*scene.session, *lift, 20.0, [&](const grasplab_sensor_frame&, const PrimitiveStep&) {
              table_force_n.push_back(contactForceBetween(scene.world->bullet(), scene.object->multibody(), scene.table->multibody()));
            }).outcome;
-  for (std::size_t i = table_force_n.size() > 250 ? table_force_n.size() - 250 : 0; i < table_force_n.size(); ++i)
+  const std::size_t last_half_second = 250;  // control cycles at 500 Hz
+  for (std::size_t i = table_force_n.size() > last_half_second ? table_force_n.size() - last_half_second : 0; i < table_force_n.size(); ++i)
     r.table_force_n = std::max(r.table_force_n, table_force_n[i]);
   r.rise_m = scene.object->multibody().getBasePos().z() - z0;
   r.palm_force_n = measureContactForces(scene.world->bullet(), scene.session->rig()).palm_normal_force_n;
@@ -64,7 +64,7 @@ TEST_P(PinchAndLift, TheObjectRisesWithTheHand) {
   EXPECT_EQ(r.grasp, "succeeded");
   EXPECT_EQ(r.lift, "succeeded");
   EXPECT_GE(r.rise_m, 0.10) << GetParam() << " rose " << r.rise_m << " m";
-  EXPECT_LT(r.table_force_n, kClearOfTheTableN) << GetParam() << " still rested on the table (" << r.table_force_n << " N): it pivoted, not lifted";
+  EXPECT_LT(r.table_force_n, kTouchingForceN) << GetParam() << " still rested on the table (" << r.table_force_n << " N): it pivoted, not lifted";
 }
 
 INSTANTIATE_TEST_SUITE_P(ObjectsGraspedToday, PinchAndLift, ::testing::Values("pen", "marker", "maglite", "cellphone", "screwdriver", "hammer", "pipe"),
@@ -92,7 +92,7 @@ TEST(Shovel, LyingAcrossTheTableItsHandleIsEnvelopedAndTheShovelLifted) {
   EXPECT_EQ(r.grasp, "succeeded");
   EXPECT_EQ(r.lift, "succeeded");
   EXPECT_GE(r.rise_m, 0.10) << "the shovel rose " << r.rise_m << " m";
-  EXPECT_LT(r.table_force_n, kClearOfTheTableN) << "the shovel" << " still rested on the table (" << r.table_force_n << " N): it pivoted, not lifted";
+  EXPECT_LT(r.table_force_n, kTouchingForceN) << "the shovel still rested on the table (" << r.table_force_n << " N): it pivoted, not lifted";
 }
 
 TEST(Launch, APalmPoseThatPutsTheFingersIntoTheTableIsRefused) {
@@ -114,7 +114,7 @@ TEST(EnvelopAndLift, ThePipeIsEnclosedByTheFingersAndLifted) {
   EXPECT_EQ(r.grasp, "succeeded");
   EXPECT_EQ(r.lift, "succeeded");
   EXPECT_GE(r.rise_m, 0.10) << "the pipe rose " << r.rise_m << " m";
-  EXPECT_LT(r.table_force_n, kClearOfTheTableN) << "the pipe" << " still rested on the table (" << r.table_force_n << " N): it pivoted, not lifted";
+  EXPECT_LT(r.table_force_n, kTouchingForceN) << "the pipe still rested on the table (" << r.table_force_n << " N): it pivoted, not lifted";
   // Not yet against the palm (README): printed so that the gap is on record.
   std::printf("pipe after the lift: %.2f N on the palm, axis %.1f mm out along the palm normal\n", r.palm_force_n,
               r.com_in_palm.z() * 1e3);

@@ -43,8 +43,6 @@ namespace fs = std::filesystem;
 constexpr double kFallenOffTheTableM = 0.05;
 // An object that never rose this far with the hand was `missed`; one that did and was lost, `dropped`.
 constexpr double kLeftTheTableM = 0.02;
-// A contact carrying more normal force than this touches (the traces' contact flags use the same).
-constexpr double kTouchingN = 0.05;
 
 SourceLocation specLocation(const ExperimentSpec& spec, const SourceLocation& where, const std::string& element) {
   SourceLocation w = where;
@@ -540,7 +538,7 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
         row.wrist_force[i] = f.wrist_force_n[i];
         row.strain[i] = f.strain_counts[i];
         row.finger_force[i] = i < static_cast<int>(c.finger_normal_force_n.size()) ? c.finger_normal_force_n[static_cast<std::size_t>(i)] : 0.0;
-        row.contact[i] = row.finger_force[i] > kTouchingN;
+        row.contact[i] = row.finger_force[i] > kTouchingForceN;
         if (s.command.flags & GRASPLAB_COMMAND_HAND_TWIST) {
           row.hand_v[i] = s.command.twist_linear_mps[i];
           row.hand_w[i] = s.command.twist_angular_radps[i];
@@ -618,7 +616,7 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
                           : "the object rose " + std::to_string(max_rise * 1e3) + " mm, then fell to " + std::to_string(rec.object_rise_m * 1e3) + " mm");
         return rec;
       }
-      if (table_force_while_held_n > kTouchingN) {
+      if (table_force_while_held_n > kTouchingForceN) {
         rec.failed_step = name;
         finish("missed", "the object was not lifted clear of the table: its centre of mass rose " + std::to_string(rec.object_rise_m * 1e3) +
                              " mm but it still rested on the table (up to " + std::to_string(table_force_while_held_n) + " N) while held");

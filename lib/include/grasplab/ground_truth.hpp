@@ -28,4 +28,8 @@ GroundTruthContacts measureContactForces(btMultiBodyDynamicsWorld& world, const 
 // links), N; 0 when they do not touch.
 double contactForceBetween(btMultiBodyDynamicsWorld& world, const btMultiBody& a, const btMultiBody& b);
 
+// Two bodies whose contacts carry more normal force than this touch, N (the trial judge's
+// "lifted clear of the table" and the traces' contact flags).
+inline constexpr double kTouchingForceN = 0.05;
+
 }  // namespace grasplab
