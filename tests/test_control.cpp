@@ -533,16 +533,21 @@ void addPost(HandScene& s) {
                    BodyOptions{"post", true, false});
 }
 
+// F3 told to close fully (2.2 rad) onto the post for `cycles` 2 ms control cycles.
+void closeF3OnThePost(HandScene& s, int cycles) {
+  addPost(s);
+  s.fingers->setTarget(2, 2.2);
+  for (int c = 0; c < cycles; ++c) {
+    s.fingers->update(0.002);
+    s.world->step(2);
+  }
+}
+
 TEST(Fingers, ABlockedFingerReportsStuck) {
   FingerControlParams p;
   p.breakaway_torque_nm = 1e9;  // no TorqueSwitch: the whole finger stops at the post
   HandScene s = handScene(p);
-  addPost(s);
-  s.fingers->setTarget(2, 2.2);
-  for (int c = 0; c < 750; ++c) {
-    s.fingers->update(0.002);
-    s.world->step(2);
-  }
+  closeF3OnThePost(s, 750);
   EXPECT_TRUE(s.fingers->stuck(2));
   EXPECT_FALSE(s.fingers->reached(2));
   EXPECT_LT(s.fingers->innerPosition(2), 1.7);
@@ -590,12 +595,7 @@ TEST(Fingers, TorqueSwitchBreaksAwayAtTheThresholdAndTheMotorsRemainingTravelClo
 // F3 broken away at the post, then its outer link pushed open past the coupling line by a load
 // (3 N m, twice its drive's ceiling); returns the outer angle (rad) the load left.
 double breakAwayAndPushTheOuterLinkOpen(HandScene& s) {
-  addPost(s);
-  s.fingers->setTarget(2, 2.2);
-  for (int c = 0; c < 1000; ++c) {
-    s.fingers->update(0.002);
-    s.world->step(2);
-  }
+  closeF3OnThePost(s, 1000);
   EXPECT_TRUE(s.fingers->brokenAway(2));
   const int outer = s.rig.fingers[2].outer_link;
   for (int c = 0; c < 250; ++c) {

@@ -8,6 +8,15 @@
 
 namespace grasplab {
 
+namespace {
+// The normal force of one manifold's contacts in the last step, N.
+double normalForce(const btPersistentManifold& manifold, double dt) {
+  double force = 0.0;
+  for (int k = 0; k < manifold.getNumContacts(); ++k) force += manifold.getContactPoint(k).getAppliedImpulse() / dt;
+  return force;
+}
+}  // namespace
+
 GroundTruthContacts measureContactForces(btMultiBodyDynamicsWorld& world, const HandArmRig& rig) {
   GroundTruthContacts out;
   out.finger_normal_force_n.assign(rig.fingers.size(), 0.0);
@@ -21,8 +30,7 @@ GroundTruthContacts measureContactForces(btMultiBodyDynamicsWorld& world, const 
     const bool b_robot = b && b->m_multiBody == rig.multibody;
     if (a_robot == b_robot) continue;  // self contact or not the robot
     const int link = a_robot ? a->m_link : b->m_link;
-    double force = 0.0;
-    for (int k = 0; k < manifold->getNumContacts(); ++k) force += manifold->getContactPoint(k).getAppliedImpulse() / dt;
+    const double force = normalForce(*manifold, dt);
     if (link == rig.tip_link) out.palm_normal_force_n += force;
     for (std::size_t f = 0; f < rig.fingers.size(); ++f)
       if (link == rig.fingers[f].inner_link || link == rig.fingers[f].outer_link) out.finger_normal_force_n[f] += force;
@@ -41,8 +49,7 @@ double contactForceBetween(btMultiBodyDynamicsWorld& world, const btMultiBody& a
     const auto* c1 = btMultiBodyLinkCollider::upcast(manifold->getBody1());
     if (!c0 || !c1) continue;
     const bool between = (c0->m_multiBody == &a && c1->m_multiBody == &b) || (c0->m_multiBody == &b && c1->m_multiBody == &a);
-    if (!between) continue;
-    for (int k = 0; k < manifold->getNumContacts(); ++k) force += manifold->getContactPoint(k).getAppliedImpulse() / dt;
+    if (between) force += normalForce(*manifold, dt);
   }
   return force;
 }

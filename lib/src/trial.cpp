@@ -555,7 +555,7 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
       for (int i = 0; i < 3; ++i) row.palm_position[i] = palm.getOrigin()[i];
       const btQuaternion palm_q = palm.getRotation();
       row.palm_q[0] = palm_q.x(), row.palm_q[1] = palm_q.y(), row.palm_q[2] = palm_q.z(), row.palm_q[3] = palm_q.w();
-      row.palm_tilt_deg = std::acos(std::clamp(-palm.getBasis().getColumn(2).dot(normal) / normal.length(), btScalar(-1), btScalar(1))) * 180.0 / M_PI;
+      row.palm_tilt_deg = std::acos(std::clamp(-palm.getBasis().getColumn(2).dot(normal), btScalar(-1), btScalar(1))) * 180.0 / M_PI;
       const btVector3 com = comOf();
       row.object_x = com.x(), row.object_y = com.y(), row.object_z = com.z();
       const btQuaternion q = object.rootPose().getRotation();
