@@ -123,20 +123,12 @@ TEST(EnvelopAndLift, ThePipeIsEnclosedByTheFingersAndLifted) {
 // The release after landing, pinch and a 10 cm lift and 8 cm carry, for objects lifted at exact
 // pose, at several yaws (rad) on the table. The issue asks for 1 cm; `bound_m` is 1 cm where the
 // release meets it and, where it does not yet (README, "Where GraspLab falls short"), the measured
-// error with a quarter added, so that it cannot get worse unnoticed. Measured 2026-12-16 (night),
-// with compliant_grasp 1.3.0 (blocked_lag_rad 0.15) and the re-engagement that never closes an
-// outer link (finger_control.hpp): Maglite 3.7 / 18.6 / 13.5 mm at yaw 0 / +0.4 / -0.4,
-// screwdriver 2.6 / 7.2 / 2.5 mm, cellphone 2.0 mm, pen 2.7 mm (6 of 8 within 1 cm; the largest
-// error 18.6 mm against 141 mm before; with 1.3.0 alone 3.7 / 18.7 / 13.5, 2.2 / 7.2 / 1.8). Before it, 2026-12-16 (late),
-// with the arm's held-load compensation (arm_control.hpp): Maglite 3.7 / 141.2 / 0.8 mm at yaw
-// 0 / +0.4 / -0.4, screwdriver 2.2 / 11.6 / 1.8 mm, cellphone 2.0 mm, pen 1.3 mm (6 of 8 within
-// 1 cm). Before it, after the finger motors' travel past a TorqueSwitch breakaway went to the
-// outer link (grasp 1.1.0, squeeze 0.6 rad; release 1.2.0): Maglite 57.8 / 140.3 / 5.1 mm,
-// screwdriver 11.7 / 7.1 / 45.6 mm, cellphone 1.9 mm, pen 4.3 mm (4 of 8). Before that
-// change: Maglite 3.5 / 12.8 / 53.4 mm, screwdriver 2.3 / 7.5 / 49.1 mm, cellphone 6.3 mm, pen
-// 8.6 mm (5 of 8; release 1.1.0, surface contact at 3 N: 1.9 / 12.9 / 53.3,
-// 3.5 / 8.8 / 70.0, 6.4, 7.9 mm; before the grip easing and the lateral hold: 17.2 / 44.3 /
-// 135.0, 10.2 / 86.1 / 107.0, 7.8, 8.0 mm).
+// error with a quarter added, so that it cannot get worse unnoticed. Measured 2026-12-17, with a
+// broken-away inner link held at its breakaway angle (finger_control.cpp): Maglite 5.2 / 8.7 /
+// 14.4 mm at yaw 0 / +0.4 / -0.4, screwdriver 3.2 / 0.5 / 0.8 mm, cellphone 1.9 mm, pen 3.1 mm
+// (7 of 8 within 1 cm). Before it (compliant_grasp 1.3.0, 2026-12-16 night): Maglite 3.7 / 18.6 /
+// 13.5 mm, screwdriver 2.6 / 7.2 / 2.5 mm, cellphone 2.0 mm, pen 2.7 mm (6 of 8); earlier
+// figures in docs/measurement-history.md.
 struct ReleaseCase {
   const char* object;
   double yaw_rad;
@@ -178,8 +170,8 @@ TEST_P(CompliantRelease, PutsTheObjectBackWithin1cmLyingAsItLayWithoutOverload) 
 }
 
 INSTANTIATE_TEST_SUITE_P(Objects, CompliantRelease,
-                         ::testing::Values(ReleaseCase{"maglite", 0.0, 0.01}, ReleaseCase{"maglite", 0.4, 0.0234},
-                                           ReleaseCase{"maglite", -0.4, 0.0169}, ReleaseCase{"screwdriver", 0.0, 0.01},
+                         ::testing::Values(ReleaseCase{"maglite", 0.0, 0.01}, ReleaseCase{"maglite", 0.4, 0.01},
+                                           ReleaseCase{"maglite", -0.4, 0.018}, ReleaseCase{"screwdriver", 0.0, 0.01},
                                            ReleaseCase{"screwdriver", 0.4, 0.01}, ReleaseCase{"screwdriver", -0.4, 0.01},
                                            ReleaseCase{"cellphone", 0.0, 0.01}, ReleaseCase{"pen", 0.0, 0.01}),
                          [](const ::testing::TestParamInfo<ReleaseCase>& i) {

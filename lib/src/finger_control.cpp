@@ -188,8 +188,10 @@ void FingerController::update(double dt_s) {
           f.inner_motor->setMaxAppliedImpulse(f.torque_limit_nm * physics_dt_);
         }
       } else {
-        f.inner_motor->setVelocityTarget(0.0);
-        f.inner_velocity = 0.0;
+        // The inner link is held where it broke away, with position feedback like the coupled
+        // drive's: a velocity target of zero alone lets a held load creep it open.
+        f.inner_velocity = approachVelocity(f.break_inner - q, gain, params_.closing_speed_radps, params_.max_acceleration_radps2);
+        f.inner_motor->setVelocityTarget(f.inner_velocity);
         // The motor's remaining travel goes to the outer link through its own gearing: an inner
         // target `target` (the motor's position in inner-joint units) puts the outer link at
         // break_outer + (target - break_inner) x coupling_ratio, reached at the speed the outer
