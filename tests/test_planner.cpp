@@ -125,6 +125,22 @@ TEST(Planner, ObjectPerceivedBelowTheTableTopFails) {
   EXPECT_EQ(deep.near_table + deep.hits_object + deep.low_quality, deep.candidates);
 }
 
+TEST(Planner, ObjectTopIsTheHighestPointAboveThePlane) {
+  // The launch clearance (launch.clearance_m) rises over this height. The Maglite lies on its
+  // barrel and 56 mm head, tilted 2.5 deg, so that the head's far rim is its top: 56 mm and
+  // 1.7 mm more (the 40 mm head's tilt; its axis 28 mm up). Turned about the normal it stays;
+  // lifted 2 cm it rises with it.
+  auto robot = test::load("robots/wam7_bh280.urdf");
+  auto object = test::load("objects/maglite.urdf");
+  GeometricGraspPlanner planner(*robot, *object);
+  const btTransform rest = restingAt(*object, -0.19, 0.0, 0.0);
+  EXPECT_NEAR(planner.objectTop(rest, kTablePoint, kUp), 0.0577, 5e-4);
+  EXPECT_NEAR(planner.objectTop(restingAt(*object, -0.19, 0.0, 1.1), kTablePoint, kUp), 0.0577, 5e-4);
+  btTransform up2cm = rest;
+  up2cm.setOrigin(up2cm.getOrigin() + btVector3(0, 0, 0.02));
+  EXPECT_NEAR(planner.objectTop(up2cm, kTablePoint, kUp), 0.0777, 5e-4);
+}
+
 TEST(Planner, ClearanceAndDistanceQueriesAgreeWithGeometry) {
   auto robot = test::load("robots/wam7_bh280.urdf");
   auto object = test::load("objects/maglite.urdf");

@@ -52,6 +52,8 @@ materials = "materials.toml"
 hover_m = 0.05
 tilt_deg = [2, 8]
 settle_s = 0.3
+clearance_m = 0.008
+max_rise_m = 0.07
 arm_start_rad = [0, 0.8, 0, 2.0, 0, 0.3, 0]
 
 [objects.pen]
@@ -130,6 +132,8 @@ TEST(Descriptor, ParsesEveryField) {
   EXPECT_NEAR(s.launch.tilt_rad[0], 2 * kDeg, 1e-12);
   EXPECT_NEAR(s.launch.tilt_rad[1], 8 * kDeg, 1e-12);
   EXPECT_DOUBLE_EQ(s.launch.settle_s, 0.3);
+  EXPECT_DOUBLE_EQ(s.launch.clearance_m, 0.008);
+  EXPECT_DOUBLE_EQ(s.launch.max_rise_m, 0.07);
   ASSERT_EQ(s.launch.arm_start_rad.size(), 7u);
   EXPECT_DOUBLE_EQ(s.launch.arm_start_rad[3], 2.0);
   ASSERT_EQ(s.objects.size(), 1u);
@@ -141,7 +145,7 @@ TEST(Descriptor, ParsesEveryField) {
   EXPECT_DOUBLE_EQ(pen.placement.half_size_m[1], 0.02);
   EXPECT_NEAR(pen.placement.yaw_rad[0], -30 * kDeg, 1e-12);
   EXPECT_EQ(pen.trials, 7);
-  EXPECT_EQ(pen.where.line, 43);
+  EXPECT_EQ(pen.where.line, 45);
   ASSERT_EQ(s.preshapes.size(), 1u);
   EXPECT_DOUBLE_EQ(s.preshapes[0].spread_rad, 0.1);
   EXPECT_DOUBLE_EQ(s.preshapes[0].inner_rad[2], 1.2);
@@ -509,6 +513,55 @@ TEST(Comparison, MethodsAreComparedWithinEachConditionAgainstTheFirst) {
   EXPECT_NEAR(rows[0].methods[1].fisher_p, fisherExactTwoSided(1, 13, 9, 1), 1e-12);
   EXPECT_DOUBLE_EQ(rows[1].methods[1].fisher_p, 1.0);
   EXPECT_NE(comparisonTable(rows).find("Fisher p"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace grasplab
+
+namespace grasplab {
+namespace {
+
+// The launch keeps the pre-shaped hand above the perceived object (launch.clearance_m): asked
+// for fingertip centres at the table top (hover 0, the pads 9 mm into it), the launch rises until
+// the hand's lowest point is 5 mm over the Maglite's 56 mm head, and the landing goes on from
+// there. With the clearance off, the same launch is refused (plan_failed at step launch).
+double sampleNamed(const TrialRecord& r, const std::string& name) {
+  for (const auto& [key, value] : r.samples)
+    if (key == name) return value;
+  return std::nan("");
+}
+
+TEST(Launch, RisesUntilTheHandIsClearOfThePerceivedObject) {
+  const char* text = R"toml(
+[study]
+name = "launch_clearance"
+trials_per_condition = 1
+[launch]
+hover_m = 0.0
+[objects.maglite]
+asset = "objects/maglite.urdf"
+[preshapes.cup]
+[methods.landing]
+steps = [{ plugin = "compliant_landing", role = "landing", time_budget_s = 6 }]
+)toml";
+  ExperimentSpec spec = parseExperiment(text, "launch_clearance.toml");
+  spec.asset_directory = test::assetPath("");
+  const PluginRegistry plugins({GRASPLAB_BUILT_PLUGIN_DIR});
+  const CompiledStudy study = compileStudy(spec, plugins);
+  const TrialRecord risen = runTrial(study, expandConditions(study).front(), 0);
+  const double rise = sampleNamed(risen, "launch_rise_m");
+  // The pads' lowest points 9 mm into the table: 9 + 57.7 (the head's top, tilted) + 5 mm short.
+  EXPECT_NEAR(rise, 0.0717, 0.002) << "the launch should have risen over the head";
+  EXPECT_LE(rise, spec.launch.max_rise_m + 1e-9);
+  EXPECT_NE(risen.failed_step, "launch") << risen.reason;
+  EXPECT_EQ(risen.outcome, "success") << risen.reason;
+
+  spec.launch.clearance_m = 0.0;
+  const CompiledStudy unchecked = compileStudy(spec, plugins);
+  const TrialRecord refused = runTrial(unchecked, expandConditions(unchecked).front(), 0);
+  EXPECT_EQ(sampleNamed(refused, "launch_rise_m"), 0.0);
+  EXPECT_EQ(refused.outcome, "plan_failed");
+  EXPECT_EQ(refused.failed_step, "launch") << refused.reason;
 }
 
 }  // namespace

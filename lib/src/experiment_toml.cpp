@@ -289,6 +289,8 @@ void readLaunch(TableReader& r, LaunchSpec& l) {
     r.problems().add(where, "tilt magnitudes must be >= 0");
   }
   r.real("settle_s", l.settle_s, 0.0, 10.0, "s");
+  r.real("clearance_m", l.clearance_m, 0.0, 0.2, "m");
+  r.real("max_rise_m", l.max_rise_m, 0.0, 1.0, "m");
   r.realList("arm_start_rad", l.arm_start_rad, -10.0, 10.0, 1, 64);
   r.finish();
 }

@@ -353,6 +353,15 @@ double GeometricGraspPlanner::objectDistance(const btTransform& palm_world, cons
   return impl_->handDistance(impl_->linkPoses(palm_world, q), object_world);
 }
 
+double GeometricGraspPlanner::objectTop(const btTransform& object_world, const btVector3& point, const btVector3& normal) const {
+  // The lowest point against the reversed normal is the highest along it.
+  const btVector3 down = -normal.normalized();
+  double lowest = std::numeric_limits<double>::infinity();
+  for (const Impl::ObjectLink& ol : impl_->object_links)
+    for (const Piece& p : ol.pieces) lowest = std::min(lowest, pieceClearance(p, object_world * ol.in_root * p.in_link, point, down));
+  return -lowest;
+}
+
 std::array<btVector3, 3> GeometricGraspPlanner::fingertipsInPalm(const HandConfiguration& q) const {
   const std::vector<btTransform> poses = impl_->linkPoses(btTransform::getIdentity(), q);
   std::array<btVector3, 3> tips;

@@ -288,13 +288,15 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
   for (const auto& method : out.methods)
     for (const CompiledStudy::Step& step : method)
       needs_planner = needs_planner || (step.plugin->description().sensor_channels & GRASPLAB_SENSE_GRASP_PLANNER) != 0;
-  if (needs_planner && out.robot)
+  // Built for every study (a few hundred microseconds per object): the launch clearance uses its
+  // hand-object distance. A robot it cannot model is an error only when a plugin needs the planner.
+  if (out.robot && std::all_of(out.objects.begin(), out.objects.end(), [](const auto& o) { return o != nullptr; }))
     for (std::size_t k = 0; k < out.objects.size(); ++k) {
-      if (!out.objects[k]) continue;
       try {
         out.planners.push_back(std::make_shared<const GeometricGraspPlanner>(*out.robot, *out.objects[k]));
       } catch (const std::invalid_argument& e) {
-        problems.add(at("scene.robot"), std::string("the grasp planner cannot use the robot: ") + e.what());
+        out.planners.clear();
+        if (needs_planner) problems.add(at("scene.robot"), std::string("the grasp planner cannot use the robot: ") + e.what());
         break;
       }
     }
@@ -470,8 +472,32 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
   launch.hover_m = spec.launch.hover_m;
   launch.tilt_rad = launch_tilt;
   launch.tilt_axis_world = sx * std::cos(launch_axis_angle) + sy * std::sin(launch_axis_angle);
-  const btTransform palm = launchPalmPose(fingertipsInPalm(session.rig()), launch);
-  rec.samples.insert(rec.samples.end(), {{"launch_tilt_rad", launch_tilt}, {"launch_tilt_axis_rad", launch_axis_angle}});
+  const std::array<btVector3, 3> tips_in_palm = fingertipsInPalm(session.rig());
+  btTransform palm = launchPalmPose(tips_in_palm, launch);
+  // Clear of the perceived object: the pre-shaped hand's lowest point at least clearance_m above
+  // the perceived object's highest point, rising along the perceived table normal (at most
+  // max_rise_m). Perception only; the check against the true scene follows (placePalm).
+  double launch_rise = 0.0;
+  if (spec.launch.clearance_m > 0.0 && static_cast<std::size_t>(condition.object) < study.planners.size()) {
+    const GeometricGraspPlanner& geometry = *study.planners[static_cast<std::size_t>(condition.object)];
+    HandConfiguration q;
+    q.spread_rad = preshape.spread_rad;
+    for (std::size_t f = 0; f < 3 && f < session.rig().fingers.size(); ++f) {
+      q.inner_rad[f] = preshape.inner_rad[f];
+      q.outer_rad[f] = preshape.inner_rad[f] * session.rig().fingers[f].coupling_ratio;
+    }
+    const btVector3& up = perception.surface_normal;
+    const btVector3 over_object = perception.surface_point + up * geometry.objectTop(perception.object_pose, perception.surface_point, up);
+    // The hand moves rigidly with the hover height, so its clearance grows by exactly the rise.
+    const double short_by = spec.launch.clearance_m - geometry.tableClearance(palm, q, over_object, up);
+    if (short_by > 0.0) {
+      launch_rise = std::min(short_by, spec.launch.max_rise_m);
+      launch.hover_m = spec.launch.hover_m + launch_rise;
+      palm = launchPalmPose(tips_in_palm, launch);
+    }
+  }
+  rec.samples.insert(rec.samples.end(),
+                     {{"launch_tilt_rad", launch_tilt}, {"launch_tilt_axis_rad", launch_axis_angle}, {"launch_rise_m", launch_rise}});
   std::string why;
   if (!session.placePalm(palm, &why)) {
     finish("plan_failed", "launch pose: " + why);

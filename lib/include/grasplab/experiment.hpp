@@ -78,6 +78,11 @@ struct LaunchSpec {
   std::array<double, 2> tilt_rad{0.0, 0.0};  // launch tilt magnitude, uniform in [lo, hi], rad,
                                          // about a random horizontal axis through the fingertips
   double settle_s = 0.2;                 // s held still at the launch pose before the first step
+  // The pre-shaped hand at the launch has its lowest point at least `clearance_m` above the
+  // perceived object's highest point (its model at the perceived pose): a lower launch rises along
+  // the perceived table normal by what it is short, at most `max_rise_m`. 0 turns it off.
+  double clearance_m = 0.005;            // m
+  double max_rise_m = 0.10;              // m
   // Arm joints the launch IK starts from (rad); empty: the WAM's palm-down configuration.
   std::vector<double> arm_start_rad;
 };

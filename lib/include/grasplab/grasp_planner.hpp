@@ -107,6 +107,9 @@ class GeometricGraspPlanner {
   // Smallest distance (m) between the hand's links and the object at `object_world`; 0 or less
   // when they intersect.
   double objectDistance(const btTransform& palm_world, const HandConfiguration& q, const btTransform& object_world) const;
+  // Height (m) of the object's highest point at `object_world` above the plane through `point`
+  // with unit normal `normal`.
+  double objectTop(const btTransform& object_world, const btVector3& point, const btVector3& normal) const;
   // Fingertip centres (the rig's tip frames) in the palm frame for a configuration, m.
   std::array<btVector3, 3> fingertipsInPalm(const HandConfiguration& q) const;
   // The object's grasp site (its first <grasp_site>, else the centre of mass) in its root link frame.

@@ -33,8 +33,10 @@ struct CompiledStudy {
   std::vector<std::shared_ptr<const RobotModel>> objects;  // parallel to spec.objects
   std::vector<PerceptionErrorSpec> perception;             // spec.perception, or one level "exact"
   std::vector<std::vector<Step>> methods;                  // parallel to spec.methods
-  // The geometric grasp planner per object (parallel to objects), built when a method's plugin
-  // declares GRASPLAB_SENSE_GRASP_PLANNER; trials offer it on their perceived scene.
+  // The geometric grasp planner per object (parallel to objects; empty when the robot is not a
+  // hand it can model). Trials offer it on their perceived scene to plugins that declare
+  // GRASPLAB_SENSE_GRASP_PLANNER, and use its hand-object distance to keep the launch clear of
+  // the perceived object (launch.clearance_m).
   std::vector<std::shared_ptr<const GeometricGraspPlanner>> planners;
 };
 
