@@ -297,6 +297,14 @@ struct GeometricGraspPlanner::Impl {
     return c;
   }
 
+  // Signed height (m) of the object's lowest surface point above the plane (point, unit normal).
+  double objectClearance(const btTransform& object_world, const btVector3& point, const btVector3& normal) const {
+    double c = std::numeric_limits<double>::infinity();
+    for (const ObjectLink& ol : object_links)
+      for (const Piece& p : ol.pieces) c = std::min(c, pieceClearance(p, object_world * ol.in_root * p.in_link, point, normal));
+    return c;
+  }
+
   double handClearance(const std::vector<btTransform>& poses, const btVector3& point, const btVector3& normal) const {
     double c = std::numeric_limits<double>::infinity();
     for (std::size_t i = 0; i < links.size(); ++i) c = std::min(c, linkClearance(i, poses[i], point, normal));
@@ -355,11 +363,17 @@ double GeometricGraspPlanner::objectDistance(const btTransform& palm_world, cons
 
 double GeometricGraspPlanner::objectTop(const btTransform& object_world, const btVector3& point, const btVector3& normal) const {
   // The lowest point against the reversed normal is the highest along it.
-  const btVector3 down = -normal.normalized();
-  double lowest = std::numeric_limits<double>::infinity();
-  for (const Impl::ObjectLink& ol : impl_->object_links)
-    for (const Piece& p : ol.pieces) lowest = std::min(lowest, pieceClearance(p, object_world * ol.in_root * p.in_link, point, down));
-  return -lowest;
+  return -impl_->objectClearance(object_world, point, -normal.normalized());
+}
+
+HandConfiguration GeometricGraspPlanner::coupledConfiguration(double spread_rad, const std::array<double, 3>& inner_rad) const {
+  HandConfiguration q;
+  q.spread_rad = spread_rad;
+  for (std::size_t f = 0; f < 3; ++f) {
+    q.inner_rad[f] = inner_rad[f];
+    q.outer_rad[f] = inner_rad[f] * impl_->coupling[f];
+  }
+  return q;
 }
 
 std::array<btVector3, 3> GeometricGraspPlanner::fingertipsInPalm(const HandConfiguration& q) const {
@@ -384,9 +398,7 @@ GraspPlanResult GeometricGraspPlanner::plan(const btTransform& object_world, con
   const btVector3 com_world = object_world * I.com_in_root;
 
   // An object perceived inside the table is an inconsistent scene: nothing is planned.
-  double object_clearance = std::numeric_limits<double>::infinity();
-  for (const Impl::ObjectLink& ol : I.object_links)
-    for (const Piece& p : ol.pieces) object_clearance = std::min(object_clearance, pieceClearance(p, object_world * ol.in_root * p.in_link, surface_point, up));
+  const double object_clearance = I.objectClearance(object_world, surface_point, up);
 
   if (object_clearance < -P.max_object_penetration_m) {
     char text[96];
@@ -424,15 +436,9 @@ GraspPlanResult GeometricGraspPlanner::plan(const btTransform& object_world, con
     const btVector3 y = approach.cross(x);
     btMatrix3x3 basis(x.x(), y.x(), approach.x(), x.y(), y.y(), approach.y(), x.z(), y.z(), approach.z());
 
-    HandConfiguration open;
-    open.spread_rad = spread;
-    for (std::size_t f = 0; f < 3; ++f) {
-      open.inner_rad[f] = opening;
-      open.outer_rad[f] = opening * I.coupling[f];
-    }
+    const HandConfiguration open = coupledConfiguration(spread, {opening, opening, opening});
     // The grasp centre (equidistant from the fingertips, half closed) goes to the target point.
-    HandConfiguration half = open;
-    for (std::size_t f = 0; f < 3; ++f) half.inner_rad[f] = 1.0, half.outer_rad[f] = I.coupling[f];
+    const HandConfiguration half = coupledConfiguration(spread, {1.0, 1.0, 1.0});
     btVector3 centre_in_palm = graspCentreInPalm(fingertipsInPalm(half));
     centre_in_palm.setZ(0.0);
     const btVector3 target = site_world.getOrigin() + object_x * axial;

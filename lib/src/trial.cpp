@@ -168,6 +168,19 @@ std::string failureClass(const PrimitiveOutcome& o, std::string& reason) {
   return "plugin_error";
 }
 
+
+// How far (m) a launch rises along the perceived table normal so that the pre-shaped hand `q` at
+// `palm` has its lowest point `launch.clearance_m` above the perceived object's highest point; 0
+// when it already has, at most `launch.max_rise_m`. The hand moves rigidly with the hover height,
+// so its clearance grows by exactly the rise.
+double launchRise(const GeometricGraspPlanner& geometry, const btTransform& palm, const HandConfiguration& q,
+                  const Perception& perception, const LaunchSpec& launch) {
+  const btVector3& up = perception.surface_normal;
+  const btVector3 over_object = perception.surface_point + up * geometry.objectTop(perception.object_pose, perception.surface_point, up);
+  const double short_by = launch.clearance_m - geometry.tableClearance(palm, q, over_object, up);
+  return short_by > 0.0 ? std::min(short_by, launch.max_rise_m) : 0.0;
+}
+
 }  // namespace
 
 CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plugins) {
@@ -289,7 +302,7 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
     for (const CompiledStudy::Step& step : method)
       needs_planner = needs_planner || (step.plugin->description().sensor_channels & GRASPLAB_SENSE_GRASP_PLANNER) != 0;
   // Built for every study (a few hundred microseconds per object): the launch clearance uses its
-  // hand-object distance. A robot it cannot model is an error only when a plugin needs the planner.
+  // hand and object geometry. A robot it cannot model is an error only when a plugin needs the planner.
   if (out.robot && std::all_of(out.objects.begin(), out.objects.end(), [](const auto& o) { return o != nullptr; }))
     for (std::size_t k = 0; k < out.objects.size(); ++k) {
       try {
@@ -474,24 +487,12 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
   launch.tilt_axis_world = sx * std::cos(launch_axis_angle) + sy * std::sin(launch_axis_angle);
   const std::array<btVector3, 3> tips_in_palm = fingertipsInPalm(session.rig());
   btTransform palm = launchPalmPose(tips_in_palm, launch);
-  // Clear of the perceived object: the pre-shaped hand's lowest point at least clearance_m above
-  // the perceived object's highest point, rising along the perceived table normal (at most
-  // max_rise_m). Perception only; the check against the true scene follows (placePalm).
+  // Clear of the perceived object (perception only; the check against the true scene follows).
   double launch_rise = 0.0;
   if (spec.launch.clearance_m > 0.0 && static_cast<std::size_t>(condition.object) < study.planners.size()) {
     const GeometricGraspPlanner& geometry = *study.planners[static_cast<std::size_t>(condition.object)];
-    HandConfiguration q;
-    q.spread_rad = preshape.spread_rad;
-    for (std::size_t f = 0; f < 3 && f < session.rig().fingers.size(); ++f) {
-      q.inner_rad[f] = preshape.inner_rad[f];
-      q.outer_rad[f] = preshape.inner_rad[f] * session.rig().fingers[f].coupling_ratio;
-    }
-    const btVector3& up = perception.surface_normal;
-    const btVector3 over_object = perception.surface_point + up * geometry.objectTop(perception.object_pose, perception.surface_point, up);
-    // The hand moves rigidly with the hover height, so its clearance grows by exactly the rise.
-    const double short_by = spec.launch.clearance_m - geometry.tableClearance(palm, q, over_object, up);
-    if (short_by > 0.0) {
-      launch_rise = std::min(short_by, spec.launch.max_rise_m);
+    launch_rise = launchRise(geometry, palm, geometry.coupledConfiguration(preshape.spread_rad, preshape.inner_rad), perception, spec.launch);
+    if (launch_rise > 0.0) {
       launch.hover_m = spec.launch.hover_m + launch_rise;
       palm = launchPalmPose(tips_in_palm, launch);
     }

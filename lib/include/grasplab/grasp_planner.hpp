@@ -110,6 +110,9 @@ class GeometricGraspPlanner {
   // Height (m) of the object's highest point at `object_world` above the plane through `point`
   // with unit normal `normal`.
   double objectTop(const btTransform& object_world, const btVector3& point, const btVector3& normal) const;
+  // The hand with the given spread and inner-joint angles (rad) and its outer links on the
+  // model's coupling (the URDF mimic multiplier; 1/3 for the BH8-280).
+  HandConfiguration coupledConfiguration(double spread_rad, const std::array<double, 3>& inner_rad) const;
   // Fingertip centres (the rig's tip frames) in the palm frame for a configuration, m.
   std::array<btVector3, 3> fingertipsInPalm(const HandConfiguration& q) const;
   // The object's grasp site (its first <grasp_site>, else the centre of mass) in its root link frame.

@@ -35,7 +35,7 @@ struct CompiledStudy {
   std::vector<std::vector<Step>> methods;                  // parallel to spec.methods
   // The geometric grasp planner per object (parallel to objects; empty when the robot is not a
   // hand it can model). Trials offer it on their perceived scene to plugins that declare
-  // GRASPLAB_SENSE_GRASP_PLANNER, and use its hand-object distance to keep the launch clear of
+  // GRASPLAB_SENSE_GRASP_PLANNER, and use its hand and object geometry to keep the launch above
   // the perceived object (launch.clearance_m).
   std::vector<std::shared_ptr<const GeometricGraspPlanner>> planners;
 };
