@@ -120,5 +120,34 @@ TEST(PluginHost, TheCommandThatComesWithSucceededIsApplied) {
   EXPECT_DOUBLE_EQ(scene.session->fingers().target(2), 0.7);
 }
 
+// compliant_grasp's contact_persist_s: a strain spike shorter than it does not stop a finger (a
+// tip that starts to slide on the table spikes its gauge for a few cycles, traced 2026-12-17);
+// strain that stays past the threshold that long does. Synthetic sensor frames, no physics.
+TEST(CompliantGraspContact, AStrainSpikeShorterThanContactPersistDoesNotStopAFinger) {
+  auto targetAfter = [](double persist_s, int spike_cycles) {
+    auto grasp = test::makePrimitive("compliant_grasp", {{"contact_persist_s", ParameterValue::of(persist_s)}});
+    grasplab_sensor_frame frame{};
+    frame.struct_size = sizeof(frame);
+    for (int f = 0; f < 3; ++f) frame.strain_counts[f] = 2000, frame.finger_inner_rad[f] = frame.finger_motor_rad[f] = 1.0;
+    std::string error;
+    EXPECT_TRUE(grasp->start(frame, error)) << error;
+    const double dt = 0.002;
+    double target = 0.0;
+    for (int cycle = 0; cycle < 300; ++cycle) {
+      frame.time_s = cycle * dt;
+      // Finger 1's gauge 500 counts up (the default threshold is 400) from 0.3 s for spike_cycles.
+      const bool spike = cycle >= 150 && cycle < 150 + spike_cycles;
+      frame.strain_counts[0] = spike ? 2500 : 2000;
+      const PrimitiveStep step = grasp->update(frame, dt);
+      EXPECT_EQ(step.code, GRASPLAB_RUNNING);
+      target = step.command.finger_target_rad[0];
+    }
+    return target;  // motor target, rad: 1.03 while closing by waypoints, 1.6 once squeezing
+  };
+  EXPECT_NEAR(targetAfter(0.0, 5), 1.6, 1e-9) << "without persistence a 10 ms spike counts as the object";
+  EXPECT_NEAR(targetAfter(0.05, 5), 1.03, 1e-9) << "a 10 ms spike is not the object with 50 ms persistence";
+  EXPECT_NEAR(targetAfter(0.05, 40), 1.6, 1e-9) << "80 ms past the threshold is the object";
+}
+
 }  // namespace
 }  // namespace grasplab

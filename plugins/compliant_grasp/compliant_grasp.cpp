@@ -28,7 +28,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     using grasplab::plugin::real;
     grasplab::plugin::PrimitiveInfo i;
     i.name = "compliant_grasp";
-    i.version = "1.3.0";
+    i.version = "1.4.0";
     i.description = "Force-compliant pinch or envelop grasp from the support surface (Algorithm 2)";
     i.parameters = {
         grasplab::plugin::choice("mode", "pinch,envelop", 0, "pinch: stop at object contact; envelop: then close around it"),
@@ -42,6 +42,8 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
                                   "also stop a finger that is blocked (not progressing) without strain (on: the thumb, stuck on the table, stopped before reaching the object)"),
         real("blocked_lag_rad", 0.15, 0.0, 2.0, "rad",
              "pinch: once a finger stopped on the object by strain, a finger whose motor lags its waypoint by more than this (blocked on the object below the strain threshold) stops as if on it; 0: off"),
+        real("contact_persist_s", 0.0, 0.0, 1.0, "s",
+             "object contact only once the strain has stayed past the threshold this long (0: at once); a tip that starts to slide on the table spikes its strain for a few cycles"),
         real("reference_delay_s", 0.15, 0.0, 2.0, "s",
              "strain references follow the readings this long after the start (the landing press eases as the tips start to slide)"),
         real("attractive_force_n", 4.0, -10.0, 30.0, "N",
@@ -73,6 +75,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     stop_when_blocked_ = p.get("stop_when_blocked") != 0.0;
     blocked_lag_ = p.get("blocked_lag_rad");
     reference_delay_ = p.get("reference_delay_s");
+    contact_persist_ = p.get("contact_persist_s");
     attractive_ = p.get("attractive_force_n");
     compliance_.configure(p);
     grasp_torque_ = p.get("grasp_torque_nm");
@@ -93,6 +96,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
       strain_ref_[i] = frame.strain(f);
       stopped_[i] = false;
       pressed_[i] = false;
+      past_threshold_since_[i] = -1.0;
       contact_time_[i] = -1.0;
       waypoint_[i] = std::min(final_, frame.fingerMotor(f) + step_);
     }
@@ -121,7 +125,10 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
       // finger that is not stopped keeps its torque-limited target, and the coordination below
       // counts it as there.
       const int change = frame.strain(f) - strain_ref_[i];
-      const bool pressed = either_direction_ ? std::abs(change) > threshold_ : change > threshold_;
+      const bool past_threshold = either_direction_ ? std::abs(change) > threshold_ : change > threshold_;
+      if (!past_threshold) past_threshold_since_[i] = -1.0;
+      else if (past_threshold_since_[i] < 0.0) past_threshold_since_[i] = frame.time();
+      const bool pressed = past_threshold && frame.time() - past_threshold_since_[i] >= contact_persist_ - 1e-9;
       // Envelop: a blocked finger has done its part of the pinch (the envelop closes every finger
       // fully afterwards), so it always counts.
       const bool blocked = (stop_when_blocked_ || envelop_) && frame.fingerStuck(f);
@@ -233,6 +240,8 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
   double final_ = 2.3, step_ = 0.03, threshold_ = 400, attractive_ = 4;
   double grasp_torque_ = 0.7, closing_torque_ = 0.45, squeeze_ = 0.6, envelop_torque_ = 1.4, envelop_push_ = 12, timeout_ = 8;
   double envelop_start_ = 0, reference_delay_ = 0.15, squeeze_time_ = 0.3, squeeze_start_ = 0;
+  double contact_persist_ = 0.0;
+  std::array<double, 3> past_threshold_since_{};  // s, when the strain last crossed the threshold; -1: not past it
   bool squeeze_together_ = false, squeezing_ = false;
   grasplab::plugin::ForceCompliance compliance_;
   Vec3 force_ref_ = Vec3::Zero();
