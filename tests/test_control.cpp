@@ -662,6 +662,36 @@ TEST(StrainGauges, AFreeFingerMovingInAirNeverCrossesTheThreshold) {
   EXPECT_EQ(crossings, 0);
 }
 
+// After a TorqueSwitch breakaway the coupling carries nothing (its impulse ceiling is 0 and Bullet
+// builds no row for it), so a broken-away finger whose outer link touches nothing reads no load.
+// Until 2026-12-17 the gauge summed the coupling's last impulse from before the breakaway and read
+// about +0.38 N m (780 counts) in the air for the rest of a lift (traced on a hammer trial).
+TEST(StrainGauges, ABrokenAwayFingerWhoseOuterLinkTouchesNothingReadsNoLoad) {
+  HandScene s = handScene();
+  StrainGauges gauges(s.rig, StrainGaugeParams{}, 11);
+  gauges.read(0.002);
+  gauges.recordReference();
+  const int no_load = gauges.counts()[2];
+  // F3 closes onto the post (it stops the inner link 45 mm out) with a load on its outer link
+  // until the breakaway (0.3 N m against the closing, as a tip dragged along a table), so that
+  // the coupling carries that load in its last step; then the outer link curls on, free.
+  addPost(s);
+  s.fingers->setTarget(2, 2.2);
+  const int outer = s.rig.fingers[2].outer_link;
+  for (int c = 0; c < 1000; ++c) {
+    s.fingers->update(0.002);
+    for (int k = 0; k < 2; ++k) {
+      if (!s.fingers->brokenAway(2)) s.rig.multibody->addJointTorque(outer, -0.3);
+      s.world->step(1);
+    }
+  }
+  ASSERT_TRUE(s.fingers->brokenAway(2));
+  ASSERT_TRUE(s.fingers->reached(2)) << "the outer link should have taken the motor's travel";
+  gauges.read(0.002);
+  EXPECT_NEAR(gauges.counts()[2], no_load, 40) << "a free outer link after the breakaway";
+  EXPECT_FALSE(gauges.contact(2));
+}
+
 // ------------------------------------------------------------------------- landing geometry
 
 TEST(LandingControl, PointAndAxisMatchAnIndependentComputation) {

@@ -168,6 +168,10 @@ double StrainGauges::trueDistalTorque(int finger) const {
     btMultiBodyConstraint* con = world_->getMultiBodyConstraint(c);
     const bool a = con->getMultiBodyA() == multibody_, b = con->getMultiBodyB() == multibody_;
     if (!a && !b) continue;
+    // A constraint whose impulse ceiling is 0 transmits nothing; Bullet then builds no row for a
+    // gear (the coupling after a TorqueSwitch breakaway) and its applied impulse is that of the
+    // last step it had one, which must not be read as the link's load.
+    if (con->getMaxAppliedImpulse() == 0.0) continue;
     for (int row = 0; row < con->getNumRows(); ++row) {
       double jac = 0.0;
       if (a) jac += con->jacobianA(row)[column];
