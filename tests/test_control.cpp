@@ -533,13 +533,19 @@ void addPost(HandScene& s) {
                    BodyOptions{"post", true, false});
 }
 
-// F3 told to close fully (2.2 rad) onto the post for `cycles` 2 ms control cycles.
-void closeF3OnThePost(HandScene& s, int cycles) {
+// F3 told to close fully (2.2 rad) onto the post for `cycles` 2 ms control cycles. A nonzero
+// `outer_load_nm` (N m, about F3's outer joint, positive closing) loads the outer link in every
+// 1 ms physics step until the TorqueSwitch breaks away.
+void closeF3OnThePost(HandScene& s, int cycles, double outer_load_nm = 0.0) {
   addPost(s);
   s.fingers->setTarget(2, 2.2);
+  const int outer = s.rig.fingers[2].outer_link;
   for (int c = 0; c < cycles; ++c) {
     s.fingers->update(0.002);
-    s.world->step(2);
+    for (int k = 0; k < 2; ++k) {
+      if (outer_load_nm != 0.0 && !s.fingers->brokenAway(2)) s.rig.multibody->addJointTorque(outer, outer_load_nm);
+      s.world->step();
+    }
   }
 }
 
@@ -675,16 +681,7 @@ TEST(StrainGauges, ABrokenAwayFingerWhoseOuterLinkTouchesNothingReadsNoLoad) {
   // F3 closes onto the post (it stops the inner link 45 mm out) with a load on its outer link
   // until the breakaway (0.3 N m against the closing, as a tip dragged along a table), so that
   // the coupling carries that load in its last step; then the outer link curls on, free.
-  addPost(s);
-  s.fingers->setTarget(2, 2.2);
-  const int outer = s.rig.fingers[2].outer_link;
-  for (int c = 0; c < 1000; ++c) {
-    s.fingers->update(0.002);
-    for (int k = 0; k < 2; ++k) {
-      if (!s.fingers->brokenAway(2)) s.rig.multibody->addJointTorque(outer, -0.3);
-      s.world->step(1);
-    }
-  }
+  closeF3OnThePost(s, 1000, -0.3);
   ASSERT_TRUE(s.fingers->brokenAway(2));
   ASSERT_TRUE(s.fingers->reached(2)) << "the outer link should have taken the motor's travel";
   gauges.read(0.002);
