@@ -667,10 +667,14 @@ def gen_objects():
     # tilt about the object's y axis... the head is along y; lying on its side means the head's
     # z faces are on the table: rests on the head's bottom face and the handle end rim.
     theta, z0 = two_point_tilt(-0.30, 0.015, 0.0, hw / 2)
-    # Grasp the handle 4.5 cm behind the head's face (centred on the COM, a finger lands on the head).
+    # Grasp the handle 3.5 cm behind the head's face: as near the centre of mass (2.6 cm behind it)
+    # as keeps the side-by-side fingers 1 and 2 (25 mm either side of the grasp centre, 10 mm
+    # link radius) clear of the head at zero error; centred on the COM a finger lands on the head.
+    # At 4.5 cm (until 2026-12-17) the head's weight put 0.12 N m of torque about the pinch, which
+    # only one finger's friction at 25 mm resists: the hammer pivoted out of the grip (README).
     write(os.path.join(d, "hammer.urdf"),
           object_urdf("hammer", body, [natural_pose_xml("on_side", (0, 0, z0 + 0.0), (0, theta, 0)),
-                                       "    <grasp_site name=\"handle\" xyz=\"-0.045 0 0\" rpy=\"0 0 0\"/>\n"],
+                                       "    <grasp_site name=\"handle\" xyz=\"-0.035 0 0\" rpy=\"0 0 0\"/>\n"],
                       "Claw hammer: 0.33 m, head 0.12 m (face to claw), handle 30 mm (EST), 0.665 kg"))
 
     # Cellphone (2012): 115 x 59 x 9.3 mm, 140 g, lying flat. Frame at the centre.

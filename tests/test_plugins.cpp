@@ -149,5 +149,34 @@ TEST(CompliantGraspContact, AStrainSpikeShorterThanContactPersistDoesNotStopAFin
   EXPECT_NEAR(targetAfter(0.05, 40), 1.6, 1e-9) << "80 ms past the threshold is the object";
 }
 
+TEST(CompliantGraspContact, ABlockedFingerWithStrainPastBlockedContactCountsStopsOnTheObject) {
+  // Finger 1 blocked (its controller's stuck flag) from 0.3 s with its gauge `strain_change`
+  // counts off its reference, below the 400-count threshold.
+  auto targetAfter = [](double blocked_counts, int strain_change) {
+    auto grasp = test::makePrimitive("compliant_grasp", {{"blocked_contact_counts", ParameterValue::of(blocked_counts)}});
+    grasplab_sensor_frame frame{};
+    frame.struct_size = sizeof(frame);
+    for (int f = 0; f < 3; ++f) frame.strain_counts[f] = 2000, frame.finger_inner_rad[f] = frame.finger_motor_rad[f] = 1.0;
+    std::string error;
+    EXPECT_TRUE(grasp->start(frame, error)) << error;
+    const double dt = 0.002;
+    double target = 0.0;
+    for (int cycle = 0; cycle < 300; ++cycle) {
+      frame.time_s = cycle * dt;
+      const bool blocked = cycle >= 150;
+      frame.finger_stuck[0] = blocked ? 1 : 0;
+      frame.strain_counts[0] = 2000 + (blocked ? strain_change : 0);
+      const PrimitiveStep step = grasp->update(frame, dt);
+      EXPECT_EQ(step.code, GRASPLAB_RUNNING);
+      target = step.command.finger_target_rad[0];
+    }
+    return target;  // motor target, rad: 1.6 once squeezing, 1.03 or beyond while the waypoints pass it by
+  };
+  EXPECT_NEAR(targetAfter(0.0, 250), 1.03, 1e-9) << "off: a blocked finger below the threshold waits";
+  EXPECT_NEAR(targetAfter(200.0, 250), 1.6, 1e-9) << "blocked with 250 counts is on the object";
+  EXPECT_NEAR(targetAfter(200.0, -250), 1.6, 1e-9) << "either direction (the default contact_direction)";
+  EXPECT_NEAR(targetAfter(200.0, 100), 1.03, 1e-9) << "blocked with the table's few tens of counts is not the object";
+}
+
 }  // namespace
 }  // namespace grasplab

@@ -37,6 +37,6 @@
   </link>
   <grasplab>
     <natural_pose name="on_side" xyz="0 0 0.01599991111" rpy="0 -0.003333320988 0"/>
-    <grasp_site name="handle" xyz="-0.045 0 0" rpy="0 0 0"/>
+    <grasp_site name="handle" xyz="-0.035 0 0" rpy="0 0 0"/>
   </grasplab>
 </robot>

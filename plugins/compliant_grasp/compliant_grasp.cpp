@@ -28,7 +28,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     using grasplab::plugin::real;
     grasplab::plugin::PrimitiveInfo i;
     i.name = "compliant_grasp";
-    i.version = "1.4.0";
+    i.version = "1.5.0";
     i.description = "Force-compliant pinch or envelop grasp from the support surface (Algorithm 2)";
     i.parameters = {
         grasplab::plugin::choice("mode", "pinch,envelop", 0, "pinch: stop at object contact; envelop: then close around it"),
@@ -42,8 +42,10 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
                                   "also stop a finger that is blocked (not progressing) without strain (on: the thumb, stuck on the table, stopped before reaching the object)"),
         real("blocked_lag_rad", 0.15, 0.0, 2.0, "rad",
              "pinch: once a finger stopped on the object by strain, a finger whose motor lags its waypoint by more than this (blocked on the object below the strain threshold) stops as if on it; 0: off"),
-        real("contact_persist_s", 0.0, 0.0, 1.0, "s",
+        real("contact_persist_s", 0.03, 0.0, 1.0, "s",
              "object contact only once the strain has stayed past the threshold this long (0: at once); a tip that starts to slide on the table spikes its strain for a few cycles"),
+        real("blocked_contact_counts", 200, 0, 4000, "counts",
+             "a blocked finger (not progressing) whose strain departs from the reference by more than this (less than the threshold: a closing torque below the breakaway presses an object with only a few hundred counts) is on the object; 0: off"),
         real("reference_delay_s", 0.15, 0.0, 2.0, "s",
              "strain references follow the readings this long after the start (the landing press eases as the tips start to slide)"),
         real("attractive_force_n", 4.0, -10.0, 30.0, "N",
@@ -76,6 +78,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     blocked_lag_ = p.get("blocked_lag_rad");
     reference_delay_ = p.get("reference_delay_s");
     contact_persist_ = p.get("contact_persist_s");
+    blocked_contact_ = p.get("blocked_contact_counts");
     attractive_ = p.get("attractive_force_n");
     compliance_.configure(p);
     grasp_torque_ = p.get("grasp_torque_nm");
@@ -128,7 +131,12 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
       const bool past_threshold = either_direction_ ? std::abs(change) > threshold_ : change > threshold_;
       if (!past_threshold) past_threshold_since_[i] = -1.0;
       else if (past_threshold_since_[i] < 0.0) past_threshold_since_[i] = frame.time();
-      const bool pressed = past_threshold && frame.time() - past_threshold_since_[i] >= contact_persist_ - 1e-9;
+      const bool pressed_by_strain = past_threshold && frame.time() - past_threshold_since_[i] >= contact_persist_ - 1e-9;
+      // A finger blocked with a strain the table's drag does not give (tens of counts) is blocked
+      // by the object.
+      const bool blocked_on_object = blocked_contact_ > 0 && frame.fingerStuck(f) &&
+                                     (either_direction_ ? std::abs(change) > blocked_contact_ : change > blocked_contact_);
+      const bool pressed = pressed_by_strain || blocked_on_object;
       // Envelop: a blocked finger has done its part of the pinch (the envelop closes every finger
       // fully afterwards), so it always counts.
       const bool blocked = (stop_when_blocked_ || envelop_) && frame.fingerStuck(f);
@@ -240,7 +248,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
   double final_ = 2.3, step_ = 0.03, threshold_ = 400, attractive_ = 4;
   double grasp_torque_ = 0.7, closing_torque_ = 0.45, squeeze_ = 0.6, envelop_torque_ = 1.4, envelop_push_ = 12, timeout_ = 8;
   double envelop_start_ = 0, reference_delay_ = 0.15, squeeze_time_ = 0.3, squeeze_start_ = 0;
-  double contact_persist_ = 0.0;
+  double contact_persist_ = 0.03, blocked_contact_ = 200.0;
   std::array<double, 3> past_threshold_since_{};  // s, when the strain last crossed the threshold; -1: not past it
   bool squeeze_together_ = false, squeezing_ = false;
   grasplab::plugin::ForceCompliance compliance_;
