@@ -1,6 +1,10 @@
 // The plugin host: discovery, ABI checks, parameter validation, and broken plugins.
 #include <gtest/gtest.h>
 
+#include <functional>
+#include <map>
+#include <string>
+
 #include "scene_support.hpp"
 
 namespace grasplab {
@@ -120,57 +124,55 @@ TEST(PluginHost, TheCommandThatComesWithSucceededIsApplied) {
   EXPECT_DOUBLE_EQ(scene.session->fingers().target(2), 0.7);
 }
 
-// compliant_grasp's contact_persist_s: a strain spike shorter than it does not stop a finger (a
-// tip that starts to slide on the table spikes its gauge for a few cycles, traced 2026-12-17);
-// strain that stays past the threshold that long does. Synthetic sensor frames, no physics.
+// compliant_grasp on synthetic sensor frames (no physics): every finger at 1.0 rad with its gauge
+// at 2000 counts, 300 control cycles of 2 ms in which `finger1` sets finger 1's strain and stuck
+// flag for the cycle; returns finger 1's motor target (rad): 1.03 while it closes by waypoints
+// (the others never reach theirs, so the waypoints do not advance), 1.6 once it squeezes.
+double finger1TargetAfter(const std::map<std::string, ParameterValue>& parameters,
+                          const std::function<void(int cycle, grasplab_sensor_frame& frame)>& finger1) {
+  auto grasp = test::makePrimitive("compliant_grasp", parameters);
+  grasplab_sensor_frame frame{};
+  frame.struct_size = sizeof(frame);
+  for (int f = 0; f < 3; ++f) frame.strain_counts[f] = 2000, frame.finger_inner_rad[f] = frame.finger_motor_rad[f] = 1.0;
+  std::string error;
+  EXPECT_TRUE(grasp->start(frame, error)) << error;
+  const double dt = 0.002;
+  double target = 0.0;
+  for (int cycle = 0; cycle < 300; ++cycle) {
+    frame.time_s = cycle * dt;
+    finger1(cycle, frame);
+    const PrimitiveStep step = grasp->update(frame, dt);
+    EXPECT_EQ(step.code, GRASPLAB_RUNNING);
+    target = step.command.finger_target_rad[0];
+  }
+  return target;
+}
+
+// contact_persist_s: a strain spike shorter than it does not stop a finger (a tip that starts to
+// slide on the table spikes its gauge for a few cycles, traced 2026-12-17); strain that stays past
+// the threshold that long does.
 TEST(CompliantGraspContact, AStrainSpikeShorterThanContactPersistDoesNotStopAFinger) {
   auto targetAfter = [](double persist_s, int spike_cycles) {
-    auto grasp = test::makePrimitive("compliant_grasp", {{"contact_persist_s", ParameterValue::of(persist_s)}});
-    grasplab_sensor_frame frame{};
-    frame.struct_size = sizeof(frame);
-    for (int f = 0; f < 3; ++f) frame.strain_counts[f] = 2000, frame.finger_inner_rad[f] = frame.finger_motor_rad[f] = 1.0;
-    std::string error;
-    EXPECT_TRUE(grasp->start(frame, error)) << error;
-    const double dt = 0.002;
-    double target = 0.0;
-    for (int cycle = 0; cycle < 300; ++cycle) {
-      frame.time_s = cycle * dt;
-      // Finger 1's gauge 500 counts up (the default threshold is 400) from 0.3 s for spike_cycles.
-      const bool spike = cycle >= 150 && cycle < 150 + spike_cycles;
-      frame.strain_counts[0] = spike ? 2500 : 2000;
-      const PrimitiveStep step = grasp->update(frame, dt);
-      EXPECT_EQ(step.code, GRASPLAB_RUNNING);
-      target = step.command.finger_target_rad[0];
-    }
-    return target;  // motor target, rad: 1.03 while closing by waypoints, 1.6 once squeezing
+    return finger1TargetAfter({{"contact_persist_s", ParameterValue::of(persist_s)}}, [&](int cycle, grasplab_sensor_frame& frame) {
+      // 500 counts up (the default threshold is 400) from 0.3 s for spike_cycles.
+      frame.strain_counts[0] = cycle >= 150 && cycle < 150 + spike_cycles ? 2500 : 2000;
+    });
   };
   EXPECT_NEAR(targetAfter(0.0, 5), 1.6, 1e-9) << "without persistence a 10 ms spike counts as the object";
   EXPECT_NEAR(targetAfter(0.05, 5), 1.03, 1e-9) << "a 10 ms spike is not the object with 50 ms persistence";
   EXPECT_NEAR(targetAfter(0.05, 40), 1.6, 1e-9) << "80 ms past the threshold is the object";
 }
 
+// blocked_contact_counts: a blocked finger (its controller's stuck flag) whose strain is that far
+// off its reference, below the threshold, is on the object (a closing torque under the breakaway
+// presses an object with a few hundred counts; the table's hold on a tip gives tens).
 TEST(CompliantGraspContact, ABlockedFingerWithStrainPastBlockedContactCountsStopsOnTheObject) {
-  // Finger 1 blocked (its controller's stuck flag) from 0.3 s with its gauge `strain_change`
-  // counts off its reference, below the 400-count threshold.
   auto targetAfter = [](double blocked_counts, int strain_change) {
-    auto grasp = test::makePrimitive("compliant_grasp", {{"blocked_contact_counts", ParameterValue::of(blocked_counts)}});
-    grasplab_sensor_frame frame{};
-    frame.struct_size = sizeof(frame);
-    for (int f = 0; f < 3; ++f) frame.strain_counts[f] = 2000, frame.finger_inner_rad[f] = frame.finger_motor_rad[f] = 1.0;
-    std::string error;
-    EXPECT_TRUE(grasp->start(frame, error)) << error;
-    const double dt = 0.002;
-    double target = 0.0;
-    for (int cycle = 0; cycle < 300; ++cycle) {
-      frame.time_s = cycle * dt;
-      const bool blocked = cycle >= 150;
+    return finger1TargetAfter({{"blocked_contact_counts", ParameterValue::of(blocked_counts)}}, [&](int cycle, grasplab_sensor_frame& frame) {
+      const bool blocked = cycle >= 150;  // from 0.3 s
       frame.finger_stuck[0] = blocked ? 1 : 0;
       frame.strain_counts[0] = 2000 + (blocked ? strain_change : 0);
-      const PrimitiveStep step = grasp->update(frame, dt);
-      EXPECT_EQ(step.code, GRASPLAB_RUNNING);
-      target = step.command.finger_target_rad[0];
-    }
-    return target;  // motor target, rad: 1.6 once squeezing, 1.03 or beyond while the waypoints pass it by
+    });
   };
   EXPECT_NEAR(targetAfter(0.0, 250), 1.03, 1e-9) << "off: a blocked finger below the threshold waits";
   EXPECT_NEAR(targetAfter(200.0, 250), 1.6, 1e-9) << "blocked with 250 counts is on the object";
