@@ -6,9 +6,10 @@
 // (F_r recorded at the start, with the tips already pressing on the surface after the landing)
 // keeping that press, plus F_t, while the fingers advance through their waypoints; the next
 // waypoints go out only when every finger has reached (or is blocked at) its current one, so
-// lagging fingers are waited for. Pinch: a finger stops where its strain departs from the
-// reference by the threshold (contact_direction = either; `closing` counts only the object
-// resisting the closing tip) or where it is blocked (stop_when_blocked), and keeps squeezing with
+// lagging fingers are waited for. Pinch: a finger stops where its strain has departed from the
+// reference by the threshold for contact_persist_s (contact_direction = either; `closing` counts
+// only the object resisting the closing tip), where it is blocked with its strain past
+// blocked_contact_counts, or where it is blocked at all (stop_when_blocked), and keeps squeezing with
 // the grasp torque. Envelop: after the pinch the fingers get more torque while the hand pushes
 // down, so the object slips toward the palm, and they close fully.
 #include <grasplab/compliance.hpp>
@@ -128,18 +129,19 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
       // finger that is not stopped keeps its torque-limited target, and the coordination below
       // counts it as there.
       const int change = frame.strain(f) - strain_ref_[i];
-      const bool past_threshold = either_direction_ ? std::abs(change) > threshold_ : change > threshold_;
+      const auto departs = [&](double counts) { return either_direction_ ? std::abs(change) > counts : change > counts; };
+      const bool stuck = frame.fingerStuck(f);
+      const bool past_threshold = departs(threshold_);
       if (!past_threshold) past_threshold_since_[i] = -1.0;
       else if (past_threshold_since_[i] < 0.0) past_threshold_since_[i] = frame.time();
       const bool pressed_by_strain = past_threshold && frame.time() - past_threshold_since_[i] >= contact_persist_ - 1e-9;
       // A finger blocked with a strain the table's drag does not give (tens of counts) is blocked
       // by the object.
-      const bool blocked_on_object = blocked_contact_ > 0 && frame.fingerStuck(f) &&
-                                     (either_direction_ ? std::abs(change) > blocked_contact_ : change > blocked_contact_);
+      const bool blocked_on_object = blocked_contact_ > 0 && stuck && departs(blocked_contact_);
       const bool pressed = pressed_by_strain || blocked_on_object;
       // Envelop: a blocked finger has done its part of the pinch (the envelop closes every finger
       // fully afterwards), so it always counts.
-      const bool blocked = (stop_when_blocked_ || envelop_) && frame.fingerStuck(f);
+      const bool blocked = (stop_when_blocked_ || envelop_) && stuck;
       // A finger the waypoints have passed by (each time it was flagged stuck) while another one
       // already presses the object is blocked by the object too, below the strain threshold.
       const bool lagging = blocked_lag_ > 0 && !envelop_ && (pressed_[0] || pressed_[1] || pressed_[2]) &&
