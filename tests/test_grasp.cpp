@@ -121,14 +121,13 @@ TEST(EnvelopAndLift, ThePipeIsEnclosedByTheFingersAndLifted) {
 }
 
 // The release after landing, pinch and a 10 cm lift and 8 cm carry, for objects lifted at exact
-// pose, at several yaws (rad) on the table. The issue asks for 1 cm; `bound_m` is 1 cm where the
-// release meets it and, where it does not yet (README, "Where GraspLab falls short"), the measured
-// error with a quarter added, so that it cannot get worse unnoticed. Measured 2026-12-17 with
-// compliant_grasp 1.5.0 (contact_persist_s 0.03 s, blocked_contact_counts 200): Maglite 2.8 /
-// 7.0 / 7.7 mm at yaw 0 / +0.4 / -0.4, screwdriver 11.1 / 9.9 / 1.1 mm, cellphone 1.4 mm, pen
-// 1.5 mm (7 of 8 within 1 cm). With 1.4.0 and the inner-link hold (earlier the same day): Maglite
-// 5.2 / 8.7 / 14.4 mm, screwdriver 3.2 / 0.5 / 0.8 mm, cellphone 1.9 mm, pen 3.1 mm (7 of 8);
-// earlier figures in docs/measurement-history.md.
+// pose, at several yaws (rad) on the table: within the 1 cm the issue asks for in every placement
+// since compliant_release 1.3.0 (the grip eases over 0.5 s instead of 1 s). Measured 2026-12-17:
+// Maglite 2.2 / 6.9 / 7.6 mm at yaw 0 / +0.4 / -0.4, screwdriver 8.8 / 8.8 / 1.7 mm, cellphone
+// 1.4 mm, pen 1.3 mm. With 1.2.0 (1 s): Maglite 2.8 / 7.0 / 7.7 mm, screwdriver 11.1 / 9.9 /
+// 1.1 mm, cellphone 1.4 mm, pen 1.5 mm (7 of 8); earlier figures in docs/measurement-history.md.
+// `bound_m` stays per case so that a placement the release cannot yet meet can carry its
+// measured error with a quarter added, as it did until 1.3.0.
 struct ReleaseCase {
   const char* object;
   double yaw_rad;
@@ -171,7 +170,7 @@ TEST_P(CompliantRelease, PutsTheObjectBackWithin1cmLyingAsItLayWithoutOverload) 
 
 INSTANTIATE_TEST_SUITE_P(Objects, CompliantRelease,
                          ::testing::Values(ReleaseCase{"maglite", 0.0, 0.01}, ReleaseCase{"maglite", 0.4, 0.01},
-                                           ReleaseCase{"maglite", -0.4, 0.01}, ReleaseCase{"screwdriver", 0.0, 0.014},
+                                           ReleaseCase{"maglite", -0.4, 0.01}, ReleaseCase{"screwdriver", 0.0, 0.01},
                                            ReleaseCase{"screwdriver", 0.4, 0.01}, ReleaseCase{"screwdriver", -0.4, 0.01},
                                            ReleaseCase{"cellphone", 0.0, 0.01}, ReleaseCase{"pen", 0.0, 0.01}),
                          [](const ::testing::TestParamInfo<ReleaseCase>& i) {

@@ -25,7 +25,7 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
     using grasplab::plugin::real;
     grasplab::plugin::PrimitiveInfo i;
     i.name = "compliant_release";
-    i.version = "1.2.0";
+    i.version = "1.3.0";
     i.description = "Force-compliant release of a held object onto the support surface";
     i.parameters = {
         real("descend_speed_mps", 0.02, 0.001, 0.2, "m/s", "speed along the surface normal while looking for the surface"),
@@ -39,7 +39,7 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
         real("waypoint_step_rad", 0.02, 0.005, 1.0, "rad", "spacing of the opening waypoints"),
         real("grip_torque_nm", 0.7, 0.0, 1.5, "N m", "finger torque ceiling the grip starts from when the surface is found (the grasp's squeeze)"),
         real("loosen_torque_nm", 0.1, 0.0, 1.5, "N m", "finger torque ceiling the grip eases to before the fingers open"),
-        real("loosen_time_s", 1.0, 0.0, 10.0, "s", "time over which the grip eases (0: open at once)"),
+        real("loosen_time_s", 0.5, 0.0, 10.0, "s", "time over which the grip eases (0: open at once; README: 0 / 0.1 / 0.2 / 0.3 / 0.5 / 1 / 2 s measured)"),
         real("loosen_squeeze_rad", 0.05, 0.0, 1.0, "rad", "while easing, finger targets lie this far past the angles at surface contact, so the fingers keep pressing"),
         real("open_torque_nm", 0.45, 0.05, 1.5, "N m", "finger torque ceiling while opening"),
         real("lateral_gain_per_s", 2.0, 0.0, 20.0, "1/s",
@@ -176,7 +176,7 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
   enum class Phase { Descend, Loosen, Open, Retract };
   Phase phase_ = Phase::Descend;
   double descend_ = 0.02, contact_ = 6.0, max_descent_ = 0.25, open_ = 0.8, step_ = 0.02;
-  double grip_torque_ = 0.7, loosen_torque_ = 0.1, loosen_time_ = 1.0, loosen_squeeze_ = 0.05, open_torque_ = 0.45;
+  double grip_torque_ = 0.7, loosen_torque_ = 0.1, loosen_time_ = 0.5, loosen_squeeze_ = 0.05, open_torque_ = 0.45;
   double max_comply_ = 0.005, open_deadband_ = 2.0, contact_push_ = 0.0, open_push_ = 0.0, loosen_deadband_ = 8.0, retract_ = 0.05, lateral_gain_ = 2.0, timeout_ = 20, contact_time_ = -1;
   grasplab::plugin::ForceCompliance compliance_;
   Vec3 start_force_ = Vec3::Zero(), start_pos_ = Vec3::Zero(), retract_from_ = Vec3::Zero();
