@@ -126,10 +126,11 @@ TEST(PluginHost, TheCommandThatComesWithSucceededIsApplied) {
 
 // compliant_grasp on synthetic sensor frames (no physics): every finger at 1.0 rad with its gauge
 // at 2000 counts, 300 control cycles of 2 ms in which `finger1` sets finger 1's strain and stuck
-// flag for the cycle; returns finger 1's motor target (rad): 1.03 while it closes by waypoints
-// (the others never reach theirs, so the waypoints do not advance), 1.6 once it squeezes.
-double finger1TargetAfter(const std::map<std::string, ParameterValue>& parameters,
-                          const std::function<void(int cycle, grasplab_sensor_frame& frame)>& finger1) {
+// flag for the cycle; returns the last command. finger1TargetAfter: finger 1's motor target (rad)
+// in it, 1.03 while it closes by waypoints (the others never reach theirs, so the waypoints do not
+// advance), 1.6 once it squeezes.
+grasplab_command lastCommandAfter(const std::map<std::string, ParameterValue>& parameters,
+                                  const std::function<void(int cycle, grasplab_sensor_frame& frame)>& finger1) {
   auto grasp = test::makePrimitive("compliant_grasp", parameters);
   grasplab_sensor_frame frame{};
   frame.struct_size = sizeof(frame);
@@ -137,15 +138,20 @@ double finger1TargetAfter(const std::map<std::string, ParameterValue>& parameter
   std::string error;
   EXPECT_TRUE(grasp->start(frame, error)) << error;
   const double dt = 0.002;
-  double target = 0.0;
+  grasplab_command last{};
   for (int cycle = 0; cycle < 300; ++cycle) {
     frame.time_s = cycle * dt;
     finger1(cycle, frame);
     const PrimitiveStep step = grasp->update(frame, dt);
     EXPECT_EQ(step.code, GRASPLAB_RUNNING);
-    target = step.command.finger_target_rad[0];
+    last = step.command;
   }
-  return target;
+  return last;
+}
+
+double finger1TargetAfter(const std::map<std::string, ParameterValue>& parameters,
+                          const std::function<void(int cycle, grasplab_sensor_frame& frame)>& finger1) {
+  return lastCommandAfter(parameters, finger1).finger_target_rad[0];
 }
 
 // contact_persist_s: a strain spike shorter than it does not stop a finger (a tip that starts to
@@ -178,6 +184,20 @@ TEST(CompliantGraspContact, ABlockedFingerWithStrainPastBlockedContactCountsStop
   EXPECT_NEAR(targetAfter(200.0, 250), 1.6, 1e-9) << "blocked with 250 counts is on the object";
   EXPECT_NEAR(targetAfter(200.0, -250), 1.6, 1e-9) << "either direction (the default contact_direction)";
   EXPECT_NEAR(targetAfter(200.0, 100), 1.03, 1e-9) << "blocked with the table's few tens of counts is not the object";
+}
+
+// stuck_relief_n: while a finger not yet on the object is stuck (held on the surface), the push on
+// the surface is lower by it: with no force at the wrist the hand moves down more slowly.
+TEST(CompliantGraspContact, AStuckFingerNotOnTheObjectEasesThePush) {
+  auto descentAfter = [](double relief_n, bool stuck) {
+    return lastCommandAfter({{"stuck_relief_n", ParameterValue::of(relief_n)}}, [&](int cycle, grasplab_sensor_frame& frame) {
+             frame.finger_stuck[0] = stuck && cycle >= 150 ? 1 : 0;  // stuck from 0.3 s, no strain
+           }).twist_linear_mps[2];
+  };
+  // v = K_fp * deadband(F_t - f_n): 0.004 m/s/N * (4 N - 0.5 N) without the relief, (1 N - 0.5 N) with 3 N.
+  EXPECT_NEAR(descentAfter(0.0, true), 0.014, 1e-9);
+  EXPECT_NEAR(descentAfter(3.0, true), 0.002, 1e-9);
+  EXPECT_NEAR(descentAfter(3.0, false), 0.014, 1e-9) << "no stuck finger, no relief";
 }
 
 }  // namespace

@@ -6,11 +6,12 @@
 // (F_r recorded at the start, with the tips already pressing on the surface after the landing)
 // keeping that press, plus F_t, while the fingers advance through their waypoints; the next
 // waypoints go out only when every finger has reached (or is blocked at) its current one, so
-// lagging fingers are waited for. Pinch: a finger stops where its strain has departed from the
-// reference by the threshold for contact_persist_s (contact_direction = either; `closing` counts
-// only the object resisting the closing tip), where it is blocked with its strain past
-// blocked_contact_counts, or where it is blocked at all (stop_when_blocked), and keeps squeezing with
-// the grasp torque. Envelop: after the pinch the fingers get more torque while the hand pushes
+// lagging fingers are waited for; while a finger not yet on the object is stuck, F_t can be lower
+// by stuck_relief_n (off by default: README) so that the press eases and its tip slides on. Pinch: a finger stops where its
+// strain has departed from the reference by the threshold for contact_persist_s
+// (contact_direction = either; `closing` counts only the object resisting the closing tip), where
+// it is blocked with its strain past blocked_contact_counts, or where it is blocked at all
+// (stop_when_blocked), and keeps squeezing with the grasp torque. Envelop: after the pinch the fingers get more torque while the hand pushes
 // down, so the object slips toward the palm, and they close fully.
 #include <grasplab/compliance.hpp>
 #include <grasplab/primitive.hpp>
@@ -29,7 +30,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     using grasplab::plugin::real;
     grasplab::plugin::PrimitiveInfo i;
     i.name = "compliant_grasp";
-    i.version = "1.5.0";
+    i.version = "1.6.0";
     i.description = "Force-compliant pinch or envelop grasp from the support surface (Algorithm 2)";
     i.parameters = {
         grasplab::plugin::choice("mode", "pinch,envelop", 0, "pinch: stop at object contact; envelop: then close around it"),
@@ -51,6 +52,8 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
              "strain references follow the readings this long after the start (the landing press eases as the tips start to slide)"),
         real("attractive_force_n", 4.0, -10.0, 30.0, "N",
              "F_t: push on the surface added to the press at the start (landing leaves the tips pressing with its own F_t)"),
+        real("stuck_relief_n", 0.0, 0.0, 20.0, "N",
+             "F_t is lower by this while a finger not yet on the object is stuck (its tip held on the surface by friction), so that the press eases and it slides on; 0: off (3 N lifts more, releases worse: README)"),
         real("closing_torque_nm", 0.45, 0.05, 1.5, "N m",
              "inner-joint torque ceiling while a finger closes along the surface (below the TorqueSwitch breakaway, 0.6 N m, so that table friction does not break it away)"),
         real("grasp_torque_nm", 0.7, 0.05, 1.5, "N m",
@@ -81,6 +84,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     contact_persist_ = p.get("contact_persist_s");
     blocked_contact_ = p.get("blocked_contact_counts");
     attractive_ = p.get("attractive_force_n");
+    stuck_relief_ = p.get("stuck_relief_n");
     compliance_.configure(p);
     grasp_torque_ = p.get("grasp_torque_nm");
     closing_torque_ = p.get("closing_torque_nm");
@@ -181,7 +185,12 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
       for (std::size_t i = 0; i < 3; ++i) stopped_[i] = false, waypoint_[i] = grasplab::plugin::kFingerClosedInnerRad;
       envelop_start_ = frame.time();
     }
-    const double target_force = enveloping_ ? envelop_push_ : attractive_;
+    // A finger not yet on the object that is stuck is held on the surface by friction: ease the
+    // press until it slides on (paper, Section VI-B: the compliant motion keeps stuck fingers
+    // from being pressed hard).
+    bool stuck_on_surface = false;
+    for (int f = 0; f < 3; ++f) stuck_on_surface = stuck_on_surface || (!stopped_[static_cast<std::size_t>(f)] && frame.fingerStuck(f));
+    const double target_force = enveloping_ ? envelop_push_ : attractive_ - (stuck_on_surface ? stuck_relief_ : 0.0);
     const double f_n = (frame.wristForcePalm() - force_ref_).dot(Vec3(0, 0, 1));
     compliance_.filter(f_n, dt);
     const double v = compliance_.velocity(target_force);
@@ -250,7 +259,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
   double final_ = 2.3, step_ = 0.03, threshold_ = 400, attractive_ = 4;
   double grasp_torque_ = 0.7, closing_torque_ = 0.45, squeeze_ = 0.6, envelop_torque_ = 1.4, envelop_push_ = 12, timeout_ = 8;
   double envelop_start_ = 0, reference_delay_ = 0.15, squeeze_time_ = 0.3, squeeze_start_ = 0;
-  double contact_persist_ = 0.03, blocked_contact_ = 200.0;
+  double contact_persist_ = 0.03, blocked_contact_ = 200.0, stuck_relief_ = 0.0;
   std::array<double, 3> past_threshold_since_{};  // s, when the strain last crossed the threshold; -1: not past it
   bool squeeze_together_ = false, squeezing_ = false;
   grasplab::plugin::ForceCompliance compliance_;
