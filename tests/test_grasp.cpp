@@ -126,13 +126,11 @@ TEST(EnvelopAndLift, ThePipeIsEnclosedByTheFingersAndLifted) {
 // Maglite 2.2 / 6.9 / 7.6 mm at yaw 0 / +0.4 / -0.4, screwdriver 8.8 / 8.8 / 1.7 mm, cellphone
 // 1.4 mm, pen 1.3 mm. With 1.2.0 (1 s): Maglite 2.8 / 7.0 / 7.7 mm, screwdriver 11.1 / 9.9 /
 // 1.1 mm, cellphone 1.4 mm, pen 1.5 mm (7 of 8); earlier figures in docs/measurement-history.md.
-// `bound_m` stays per case so that a placement the release cannot yet meet can carry its
-// measured error with a quarter added, as it did until 1.3.0.
 struct ReleaseCase {
   const char* object;
   double yaw_rad;
-  double bound_m;
 };
+constexpr double kReleaseToleranceM = 0.01;  // the 1 cm
 class CompliantRelease : public ::testing::TestWithParam<ReleaseCase> {};
 
 TEST_P(CompliantRelease, PutsTheObjectBackWithin1cmLyingAsItLayWithoutOverload) {
@@ -159,7 +157,7 @@ TEST_P(CompliantRelease, PutsTheObjectBackWithin1cmLyingAsItLayWithoutOverload) 
   const double moved = btVector3(placed.x() - carried.x(), placed.y() - carried.y(), 0).length();
   RecordProperty("placement_error_mm", std::to_string(moved * 1e3));
   std::printf("%s yaw %.2f: placement error %.1f mm\n", c.object, c.yaw_rad, moved * 1e3);
-  EXPECT_LT(moved, c.bound_m) << "put down " << moved * 1e3 << " mm from where it was carried";
+  EXPECT_LT(moved, kReleaseToleranceM) << "put down " << moved * 1e3 << " mm from where it was carried";
   EXPECT_NEAR(placed.z(), com.z(), 0.005) << "resting on the table again";
   const btVector3 axis1 = scene.object->rootPose().getBasis() * btVector3(1, 0, 0);
   const double elevation0 = std::asin(std::clamp(std::fabs(axis0.z()), 0.0, 1.0));
@@ -169,10 +167,9 @@ TEST_P(CompliantRelease, PutsTheObjectBackWithin1cmLyingAsItLayWithoutOverload) 
 }
 
 INSTANTIATE_TEST_SUITE_P(Objects, CompliantRelease,
-                         ::testing::Values(ReleaseCase{"maglite", 0.0, 0.01}, ReleaseCase{"maglite", 0.4, 0.01},
-                                           ReleaseCase{"maglite", -0.4, 0.01}, ReleaseCase{"screwdriver", 0.0, 0.01},
-                                           ReleaseCase{"screwdriver", 0.4, 0.01}, ReleaseCase{"screwdriver", -0.4, 0.01},
-                                           ReleaseCase{"cellphone", 0.0, 0.01}, ReleaseCase{"pen", 0.0, 0.01}),
+                         ::testing::Values(ReleaseCase{"maglite", 0.0}, ReleaseCase{"maglite", 0.4}, ReleaseCase{"maglite", -0.4},
+                                           ReleaseCase{"screwdriver", 0.0}, ReleaseCase{"screwdriver", 0.4},
+                                           ReleaseCase{"screwdriver", -0.4}, ReleaseCase{"cellphone", 0.0}, ReleaseCase{"pen", 0.0}),
                          [](const ::testing::TestParamInfo<ReleaseCase>& i) {
                            return std::string(i.param.object) + (i.param.yaw_rad == 0.0 ? "_yaw0" : i.param.yaw_rad > 0 ? "_yaw_plus" : "_yaw_minus");
                          });

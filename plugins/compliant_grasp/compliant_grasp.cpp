@@ -7,12 +7,13 @@
 // keeping that press, plus F_t, while the fingers advance through their waypoints; the next
 // waypoints go out only when every finger has reached (or is blocked at) its current one, so
 // lagging fingers are waited for; while a finger not yet on the object is stuck, F_t can be lower
-// by stuck_relief_n (off by default: README) so that the press eases and its tip slides on. Pinch: a finger stops where its
-// strain has departed from the reference by the threshold for contact_persist_s
-// (contact_direction = either; `closing` counts only the object resisting the closing tip), where
-// it is blocked with its strain past blocked_contact_counts, or where it is blocked at all
-// (stop_when_blocked), and keeps squeezing with the grasp torque. Envelop: after the pinch the fingers get more torque while the hand pushes
-// down, so the object slips toward the palm, and they close fully.
+// by stuck_relief_n (off by default: README) so that the press eases and its tip slides on.
+// Pinch: a finger stops where its strain has departed from the reference by the threshold for
+// contact_persist_s (contact_direction = either; `closing` counts only the object resisting the
+// closing tip), where it is blocked with its strain past blocked_contact_counts, or where it is
+// blocked at all (stop_when_blocked), and keeps squeezing with the grasp torque. Envelop: after
+// the pinch the fingers get more torque while the hand pushes down, so the object slips toward
+// the palm, and they close fully.
 #include <grasplab/compliance.hpp>
 #include <grasplab/primitive.hpp>
 
