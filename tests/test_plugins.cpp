@@ -4,6 +4,7 @@
 #include <functional>
 #include <map>
 #include <string>
+#include <utility>
 
 #include "scene_support.hpp"
 
@@ -198,6 +199,47 @@ TEST(CompliantGraspContact, AStuckFingerNotOnTheObjectEasesThePush) {
   EXPECT_NEAR(descentAfter(0.0, true), 0.014, 1e-9);
   EXPECT_NEAR(descentAfter(3.0, true), 0.002, 1e-9);
   EXPECT_NEAR(descentAfter(3.0, false), 0.014, 1e-9) << "no stuck finger, no relief";
+}
+
+// last_finger: the finger whose touch completes the pinch (here the thumb, touching at 0.4 s after
+// fingers 1 and 2 at 0.2 s) holds at its last waypoint at the closing torque (hold), keeps a
+// target squeeze_rad past its contact at the closing torque (press), or squeezes at the grasp
+// torque like the others (squeeze). Returns the thumb's target (rad) and torque ceiling (N m) in
+// the command that comes with `succeeded`.
+std::pair<double, double> thumbAtTheEndOfThePinch(const std::string& last_finger) {
+  auto grasp = test::makePrimitive("compliant_grasp", {{"last_finger", ParameterValue::of(last_finger)}});
+  grasplab_sensor_frame frame{};
+  frame.struct_size = sizeof(frame);
+  for (int f = 0; f < 3; ++f) frame.strain_counts[f] = 2000, frame.finger_inner_rad[f] = frame.finger_motor_rad[f] = 1.0;
+  std::string error;
+  EXPECT_TRUE(grasp->start(frame, error)) << error;
+  const double dt = 0.002;
+  for (int cycle = 0; cycle < 400; ++cycle) {
+    frame.time_s = cycle * dt;
+    for (int f = 0; f < 3; ++f) frame.strain_counts[f] = cycle >= (f < 2 ? 100 : 200) ? 2500 : 2000;
+    const PrimitiveStep step = grasp->update(frame, dt);
+    if (step.code == GRASPLAB_SUCCEEDED) {
+      EXPECT_GE(cycle, 200) << "the pinch ended before the thumb touched";
+      return {step.command.finger_target_rad[2], step.command.finger_torque_limit_nm[2]};
+    }
+    EXPECT_EQ(step.code, GRASPLAB_RUNNING);
+  }
+  ADD_FAILURE() << "the pinch did not end";
+  return {0.0, 0.0};
+}
+
+TEST(CompliantGraspContact, TheFingerThatCompletesThePinchHoldsPressesOrSqueezes) {
+  // Defaults: squeeze_rad 0.6, closing torque 0.45 N m, grasp torque 0.7 N m; the thumb's motor
+  // stays at 1.0 rad and its last waypoint was 1.03.
+  const auto hold = thumbAtTheEndOfThePinch("hold");
+  EXPECT_NEAR(hold.first, 1.03, 1e-9);
+  EXPECT_NEAR(hold.second, 0.45, 1e-9);
+  const auto press = thumbAtTheEndOfThePinch("press");
+  EXPECT_NEAR(press.first, 1.6, 1e-9);
+  EXPECT_NEAR(press.second, 0.45, 1e-9);
+  const auto squeeze = thumbAtTheEndOfThePinch("squeeze");
+  EXPECT_NEAR(squeeze.first, 1.6, 1e-9);
+  EXPECT_NEAR(squeeze.second, 0.7, 1e-9);
 }
 
 }  // namespace

@@ -11,9 +11,10 @@
 // Pinch: a finger stops where its strain has departed from the reference by the threshold for
 // contact_persist_s (contact_direction = either; `closing` counts only the object resisting the
 // closing tip), where it is blocked with its strain past blocked_contact_counts, or where it is
-// blocked at all (stop_when_blocked), and keeps squeezing with the grasp torque. Envelop: after
-// the pinch the fingers get more torque while the hand pushes down, so the object slips toward
-// the palm, and they close fully.
+// blocked at all (stop_when_blocked), and keeps squeezing with the grasp torque; the finger whose
+// touch completes the pinch holds where it touched, or presses or squeezes (last_finger).
+// Envelop: after the pinch the fingers get more torque while the hand pushes down, so the object
+// slips toward the palm, and they close fully.
 #include <grasplab/compliance.hpp>
 #include <grasplab/primitive.hpp>
 
@@ -31,7 +32,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     using grasplab::plugin::real;
     grasplab::plugin::PrimitiveInfo i;
     i.name = "compliant_grasp";
-    i.version = "1.6.0";
+    i.version = "1.7.0";
     i.description = "Force-compliant pinch or envelop grasp from the support surface (Algorithm 2)";
     i.parameters = {
         grasplab::plugin::choice("mode", "pinch,envelop", 0, "pinch: stop at object contact; envelop: then close around it"),
@@ -63,6 +64,8 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
                                   "pinch: stopped fingers hold where they touched until every finger is done, then squeeze together (false: each squeezes at once)"),
         real("squeeze_rad", 0.6, 0.0, 1.0, "rad", "a stopped finger's target lies this far past its contact (inner-joint units of the motor; after the TorqueSwitch breaks away on the object the outer link closes a third of it), so it keeps pressing"),
         real("squeeze_time_s", 0.3, 0.0, 5.0, "s", "squeeze_together: squeeze this long before the grasp counts as done"),
+        grasplab::plugin::choice("last_finger", "hold,press,squeeze", 0,
+                                 "pinch: the finger whose touch completes the pinch holds where it touched (hold), keeps closing at the closing torque (press), or squeezes like the others (squeeze)"),
         real("envelop_torque_nm", 1.4, 0.05, 1.5, "N m", "envelop: inner-joint torque after the pinch"),
         real("envelop_push_n", 12.0, 0.0, 30.0, "N", "envelop: surface push while the object slips toward the palm"),
         real("timeout_s", 8.0, 0.1, 300.0, "s", "fails with timeout after this long"),
@@ -92,6 +95,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     squeeze_ = p.get("squeeze_rad");
     squeeze_together_ = p.get("squeeze_together") != 0.0;
     squeeze_time_ = p.get("squeeze_time_s");
+    last_finger_ = static_cast<LastFinger>(p.getInt("last_finger"));
     envelop_torque_ = p.get("envelop_torque_nm");
     envelop_push_ = p.get("envelop_push_n");
     timeout_ = p.get("timeout_s");
@@ -216,10 +220,12 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
         // too (measured 2026-12-16, README) lifted more (Table I: 3 instead of 12 `missed`) but
         // released worse (`release_failed` 31 against 28, `finger_overload` 7 against 2; the
         // release test within its bounds in 3 of 8 placements instead of 8).
+        // `press` keeps its target past the contact at the closing torque, so that it follows an
+        // object that shifts away; `squeeze` treats it like the others.
         std::array<bool, 3> squeezing{};
         for (std::size_t i = 0; i < 3; ++i) {
-          if (stopped_now[i]) waypoint_[i] = waypoint_before[i];
-          squeezing[i] = stopped_[i] && !stopped_now[i];
+          if (stopped_now[i] && last_finger_ == LastFinger::Hold) waypoint_[i] = waypoint_before[i];
+          squeezing[i] = stopped_[i] && (!stopped_now[i] || last_finger_ == LastFinger::Squeeze);
         }
         command.fingerTorqueLimits(torqueLimits(squeezing));
         command.fingerTargets(waypoint_);
@@ -254,6 +260,8 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     return true;
   }
 
+  enum class LastFinger { Hold = 0, Press = 1, Squeeze = 2 };
+  LastFinger last_finger_ = LastFinger::Hold;
   double blocked_lag_ = 0.15;
   std::array<bool, 3> pressed_{};
   bool envelop_ = false, enveloping_ = false, sent_torque_ = false, either_direction_ = true, stop_when_blocked_ = false;
