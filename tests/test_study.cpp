@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 
 #include "grasplab/experiment_toml.hpp"
 #include "grasplab/study.hpp"
@@ -513,6 +514,84 @@ TEST(Comparison, MethodsAreComparedWithinEachConditionAgainstTheFirst) {
   EXPECT_NEAR(rows[0].methods[1].fisher_p, fisherExactTwoSided(1, 13, 9, 1), 1e-12);
   EXPECT_DOUBLE_EQ(rows[1].methods[1].fisher_p, 1.0);
   EXPECT_NE(comparisonTable(rows).find("Fisher p"), std::string::npos);
+}
+
+TEST(Comparison, McNemarExactTestMatchesTheBinomialTail) {
+  // 19 pairs gained, 14 lost: 2 P(X <= 14), X ~ Bin(33, 1/2) = 0.48685 (R: binom.test(14, 33)).
+  EXPECT_NEAR(mcnemarExactTwoSided(14, 19), 0.486850, 1e-6);
+  EXPECT_NEAR(mcnemarExactTwoSided(19, 14), 0.486850, 1e-6);
+  EXPECT_NEAR(mcnemarExactTwoSided(0, 6), 0.03125, 1e-12);  // 2 / 2^6
+  EXPECT_NEAR(mcnemarExactTwoSided(1, 9), 22.0 / 1024.0, 1e-12);  // 2 (1 + 10) / 2^10
+  EXPECT_DOUBLE_EQ(mcnemarExactTwoSided(5, 5), 1.0);
+  EXPECT_DOUBLE_EQ(mcnemarExactTwoSided(0, 0), 1.0);
+  EXPECT_TRUE(std::isnan(mcnemarExactTwoSided(-1, 2)));
+}
+
+// Methods are paired trial by trial where their trials share seeds (common random numbers); a
+// trial whose seed the first method did not run is not paired, and summaries without per-trial
+// outcomes (written before they were recorded) give no paired test. The outcomes survive
+// summary.json.
+TEST(Comparison, TrialsWithTheSameSeedArePairedForMcNemar) {
+  auto cond = [](const std::string& method, const std::vector<TrialOutcome>& outcomes) {
+    ConditionSummary c;
+    c.condition.id = "pen-" + method;
+    c.condition.factors = {{"object", "pen"}, {"preshape", "cup"}, {"perception", "p"}, {"method", method}};
+    c.outcomes = outcomes;
+    c.trials = static_cast<int>(outcomes.size());
+    for (const TrialOutcome& o : outcomes) c.successes += o.success ? 1 : 0;
+    for (const TrialOutcome& o : outcomes)
+      if (!o.success) ++c.failures["missed"];
+    c.success_rate = static_cast<double>(c.successes) / c.trials;
+    c.ci95 = wilsonInterval(c.successes, c.trials);
+    return c;
+  };
+  // Seeds 11..16 in both; b's seed 99 has no partner. b gains on 12, 13, 14, 15 and loses 16.
+  const ConditionSummary a = cond("a", {{0, 11, true}, {1, 12, false}, {2, 13, false}, {3, 14, false}, {4, 15, false}, {5, 16, true}});
+  const ConditionSummary b = cond("b", {{0, 11, true}, {1, 12, true}, {2, 13, true}, {3, 14, true}, {4, 15, true}, {5, 16, false}, {6, 99, true}});
+  ConditionSummary old = b;
+  old.condition.factors.back().second = "old";
+  old.outcomes.clear();
+  StudySummary summary;
+  summary.study = "paired";
+  summary.seed = 3;
+  summary.descriptor_sha256 = "x";
+  summary.conditions = {a, b, old};
+  const std::string path = ::testing::TempDir() + "grasplab_paired_summary.json";
+  {
+    std::ofstream out(path);
+    out << summaryJson(summary);
+  }
+  const StudySummary loaded = loadSummaryJson(path);
+  ASSERT_EQ(loaded.conditions.size(), 3u);
+  EXPECT_EQ(loaded.conditions[1].outcomes.size(), 7u);
+  EXPECT_EQ(loaded.conditions[1].outcomes[6].seed, 99u);
+  const auto rows = compareMethods(loaded.conditions);
+  ASSERT_EQ(rows.size(), 1u);
+  ASSERT_EQ(rows[0].methods.size(), 3u);
+  const MethodResult& mb = rows[0].methods[1];
+  EXPECT_EQ(mb.pairs, 6);
+  EXPECT_EQ(mb.gained, 4);
+  EXPECT_EQ(mb.lost, 1);
+  EXPECT_NEAR(mb.mcnemar_p, mcnemarExactTwoSided(1, 4), 1e-12);
+  EXPECT_EQ(rows[0].methods[2].pairs, 0);
+  EXPECT_TRUE(std::isnan(rows[0].methods[2].mcnemar_p));
+  const std::string table = comparisonTable(rows);
+  EXPECT_NE(table.find("6 (+4/-1)"), std::string::npos) << table;
+  EXPECT_NE(table.find("McNemar p"), std::string::npos) << table;
+  // A seed that is not a decimal number is bad input naming the file.
+  {
+    std::string text = summaryJson(summary);
+    const std::string seed = "\"seed\": \"99\"";
+    ASSERT_NE(text.find(seed), std::string::npos);
+    text.replace(text.find(seed), seed.size(), "\"seed\": \"ninety-nine\"");
+    std::ofstream(path) << text;
+  }
+  try {
+    loadSummaryJson(path);
+    ADD_FAILURE() << "a malformed seed was accepted";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos) << e.what();
+  }
 }
 
 }  // namespace

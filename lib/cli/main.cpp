@@ -46,7 +46,7 @@ int main(int argc, char** argv) {
       {"run", "run a study headlessly: results.sqlite, summary.json, trials.csv", true, cli::addRun},
       {"bench", "measure GraspLab against Bullet alone, trial speed, threads and memory", true, cli::addBench},
       {"trial", "re-run one trial of a study (same seed, same result), optionally traced", true, cli::addTrial},
-      {"compare", "compare methods across study folders: rates, CIs, differences, Fisher's exact test", false, cli::addCompare},
+      {"compare", "compare methods across study folders: rates, CIs, differences, Fisher's and paired McNemar tests", false, cli::addCompare},
   };
   for (const Subcommand& c : subcommands) {
     CLI::App* sub = app.add_subcommand(c.name, c.help);

@@ -141,7 +141,7 @@ Action addRun(CLI::App& app, const CommonOptions& common) {
     std::cout << ")\n\n" << summaryTable(r.summary);
     std::set<std::string> methods;
     for (const ConditionSummary& c : r.summary.conditions) methods.insert(c.condition.factors.back().second);
-    if (methods.size() > 1) std::cout << "\nmethods compared (difference and Fisher's exact test against the first):\n\n"
+    if (methods.size() > 1) std::cout << "\nmethods compared (against the first: difference, Fisher's exact test, and McNemar's exact test on the trials paired by seed):\n\n"
                                       << comparisonTable(compareMethods(r.summary.conditions));
     if (r.interrupted) {
       std::cerr << "grasplab run: interrupted; finished trials are saved. Continue with: grasplab run " << cmd->file

@@ -332,7 +332,9 @@ StudySummary summarize(const CompiledStudy& study, const std::vector<TrialRecord
       if (r.outcome == "success") ++cs.successes;
       else ++cs.failures[r.outcome];
       forces.push_back(r.peak_fingertip_force_n);
+      cs.outcomes.push_back(TrialOutcome{r.trial_index, r.seed, r.outcome == "success"});
     }
+    std::sort(cs.outcomes.begin(), cs.outcomes.end(), [](const TrialOutcome& a, const TrialOutcome& b) { return a.trial < b.trial; });
     if (cs.trials < c.trials) s.complete = false;
     cs.success_rate = cs.trials ? static_cast<double>(cs.successes) / cs.trials : 0.0;
     cs.ci95 = wilsonInterval(cs.successes, cs.trials);
@@ -357,6 +359,9 @@ std::string summaryJson(const StudySummary& summary) {
     for (const auto& [k, v] : c.condition.factors) f[k] = v;
     json failures = json::object();
     for (const auto& [k, v] : c.failures) failures[k] = v;
+    // Seeds as decimal strings: 64-bit integers do not survive every JSON reader (JavaScript).
+    json outcomes = json::array();
+    for (const TrialOutcome& o : c.outcomes) outcomes.push_back({{"trial", o.trial}, {"seed", std::to_string(o.seed)}, {"success", o.success}});
     j["conditions"].push_back({{"id", c.condition.id},
                                {"factors", f},
                                {"trials", c.trials},
@@ -366,7 +371,8 @@ std::string summaryJson(const StudySummary& summary) {
                                {"ci95", {c.ci95[0], c.ci95[1]}},
                                {"failures", failures},
                                {"peak_fingertip_force_n", {{"median", number(c.peak_fingertip_force_median_n)},
-                                                           {"max", number(c.peak_fingertip_force_max_n)}}}});
+                                                           {"max", number(c.peak_fingertip_force_max_n)}}},
+                               {"outcomes", outcomes}});
   }
   return j.dump(2) + "\n";
 }

@@ -1,8 +1,11 @@
 // Comparing methods across studies (grasplab compare): per condition without its method factor,
-// each method's success rate with its Wilson interval, the difference to the first method, and
-// Fisher's exact test on the 2 x 2 table of successes and failures; failure classes side by side.
+// each method's success rate with its Wilson interval, the difference to the first method,
+// Fisher's exact test on the 2 x 2 table of successes and failures, and, where the two methods ran
+// trials with the same seeds (common random numbers: the same placement, perception error and
+// noise), McNemar's exact test on those pairs; failure classes side by side.
 #pragma once
 
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -14,6 +17,11 @@ namespace grasplab {
 // the probabilities of all tables with the same margins that are no more likely than this one.
 double fisherExactTwoSided(int a, int b, int c, int d);
 
+// Two-sided exact McNemar test p-value for paired binary outcomes: `only_first` pairs where only
+// the first method succeeded, `only_second` where only the second did (counts >= 0); the binomial
+// test of the discordant pairs against 1/2. 1 when there are none.
+double mcnemarExactTwoSided(int only_first, int only_second);
+
 struct MethodResult {
   std::string method;
   int trials = 0, successes = 0;
@@ -22,6 +30,11 @@ struct MethodResult {
   std::map<std::string, int> failures;
   double difference = 0.0;   // success_rate minus the first method's
   double fisher_p = 1.0;     // against the first method
+  // Trials paired with the first method's by seed; of them, those only this method succeeded in
+  // (gained) and those only the first did (lost); McNemar's exact p on them (NAN: no pairs, e.g.
+  // summaries written before the per-trial outcomes were recorded, or studies with other seeds).
+  int pairs = 0, gained = 0, lost = 0;
+  double mcnemar_p = NAN;
 };
 
 struct ComparisonRow {

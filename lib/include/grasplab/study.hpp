@@ -4,7 +4,8 @@
 //
 // Output folder (StudyOptions::out_dir):
 //   results.sqlite   one row per trial + the descriptor, its SHA-256, GraspLab and plugin versions
-//   summary.json     per condition: trials, successes, rate, ci95, failures, peak fingertip force
+//   summary.json     per condition: trials, successes, rate, ci95, failures, peak fingertip force,
+//                    and each finished trial's index, seed and success (for paired comparisons)
 //   trials.csv       one line per trial
 //   traces/*.csv     control-rate time series of the traced trials
 //   .lock            held while a run writes the folder; a second run refuses
@@ -43,27 +44,25 @@ struct StudyOptions {
   std::function<void(const StudyProgress&)> progress;  // called after each trial, under a lock
 };
 
+// One finished trial of a condition. Two trials with the same seed (two methods of one study, or
+// of studies with the same seed and factor levels) met the same placement, perception error and
+// sensor noise (common random numbers), so their outcomes pair.
+struct TrialOutcome {
+  int trial = 0;           // trial index within the condition
+  std::uint64_t seed = 0;  // the trial's seed (trialSeed: study seed, non-method factors, index)
+  bool success = false;
+};
+
 struct ConditionSummary {
   Condition condition;
   int trials = 0;       // finished trials of the condition
   int successes = 0;
   double success_rate = 0.0;
-  std::array<double, 2> ci95{0.0, 1.0};           // Control-rate trace rows as CSV, the columns of traces/*.csv (experiments/README.md).
-class TraceCsv {
- public:
-  TraceCsv();
-  void add(const TraceRow& row);
-  std::string text() const { return out_.str(); }
-  void write(const std::string& path) const;  // via a temporary file, then renamed
-
- private:
-  std::ostringstream out_;
-};
-
-// Wilson score interval
+  std::array<double, 2> ci95{0.0, 1.0};           // Wilson score interval
   std::map<std::string, int> failures;            // outcome -> count (success not included)
   double peak_fingertip_force_median_n = 0.0;
   double peak_fingertip_force_max_n = 0.0;
+  std::vector<TrialOutcome> outcomes;             // finished trials in trial order (empty when unknown)
 };
 
 struct StudySummary {
