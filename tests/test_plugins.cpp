@@ -3,6 +3,7 @@
 
 #include <functional>
 #include <map>
+#include <memory>
 #include <string>
 #include <utility>
 
@@ -130,14 +131,21 @@ TEST(PluginHost, TheCommandThatComesWithSucceededIsApplied) {
 // flag for the cycle; returns the last command. finger1TargetAfter: finger 1's motor target (rad)
 // in it, 1.03 while it closes by waypoints (the others never reach theirs, so the waypoints do not
 // advance), 1.6 once it squeezes.
-grasplab_command lastCommandAfter(const std::map<std::string, ParameterValue>& parameters,
-                                  const std::function<void(int cycle, grasplab_sensor_frame& frame)>& finger1) {
+// A compliant_grasp started on that synthetic frame (every finger at 1.0 rad, 2000 counts).
+std::unique_ptr<PrimitiveInstance> startedGrasp(const std::map<std::string, ParameterValue>& parameters, grasplab_sensor_frame& frame) {
   auto grasp = test::makePrimitive("compliant_grasp", parameters);
-  grasplab_sensor_frame frame{};
+  frame = grasplab_sensor_frame{};
   frame.struct_size = sizeof(frame);
   for (int f = 0; f < 3; ++f) frame.strain_counts[f] = 2000, frame.finger_inner_rad[f] = frame.finger_motor_rad[f] = 1.0;
   std::string error;
   EXPECT_TRUE(grasp->start(frame, error)) << error;
+  return grasp;
+}
+
+grasplab_command lastCommandAfter(const std::map<std::string, ParameterValue>& parameters,
+                                  const std::function<void(int cycle, grasplab_sensor_frame& frame)>& finger1) {
+  grasplab_sensor_frame frame;
+  auto grasp = startedGrasp(parameters, frame);
   const double dt = 0.002;
   grasplab_command last{};
   for (int cycle = 0; cycle < 300; ++cycle) {
@@ -207,12 +215,8 @@ TEST(CompliantGraspContact, AStuckFingerNotOnTheObjectEasesThePush) {
 // torque like the others (squeeze). Returns the thumb's target (rad) and torque ceiling (N m) in
 // the command that comes with `succeeded`.
 std::pair<double, double> thumbAtTheEndOfThePinch(const std::string& last_finger) {
-  auto grasp = test::makePrimitive("compliant_grasp", {{"last_finger", ParameterValue::of(last_finger)}});
-  grasplab_sensor_frame frame{};
-  frame.struct_size = sizeof(frame);
-  for (int f = 0; f < 3; ++f) frame.strain_counts[f] = 2000, frame.finger_inner_rad[f] = frame.finger_motor_rad[f] = 1.0;
-  std::string error;
-  EXPECT_TRUE(grasp->start(frame, error)) << error;
+  grasplab_sensor_frame frame;
+  auto grasp = startedGrasp({{"last_finger", ParameterValue::of(last_finger)}}, frame);
   const double dt = 0.002;
   for (int cycle = 0; cycle < 400; ++cycle) {
     frame.time_s = cycle * dt;
