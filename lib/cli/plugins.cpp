@@ -77,7 +77,13 @@ Action addPlugins(CLI::App& app, const CommonOptions&) {
       const PluginDescription& d = lib->description();
       std::cout << d.name << ' ' << d.version << "  " << d.description << "\n  " << d.library_path << "\n";
       for (const PluginParameter& p : d.parameters) {
-        std::cout << "    " << std::left << std::setw(28) << p.name << std::setw(8) << typeName(p.type) << " default " << p.default_value;
+        // Choices and booleans by name (the JSON keeps the number: the choice's index, 0 or 1).
+        std::cout << "    " << std::left << std::setw(28) << p.name << std::setw(8) << typeName(p.type) << " default ";
+        const bool named_choice = p.type == GRASPLAB_PARAM_CHOICE && p.default_value >= 0.0 &&
+                                  p.default_value < static_cast<double>(p.choices.size());
+        if (named_choice) std::cout << p.choices[static_cast<std::size_t>(p.default_value)];
+        else if (p.type == GRASPLAB_PARAM_BOOLEAN) std::cout << (p.default_value != 0.0 ? "true" : "false");
+        else std::cout << p.default_value;
         if (!p.unit.empty()) std::cout << ' ' << p.unit;
         if (p.type == GRASPLAB_PARAM_CHOICE) {
           std::cout << " (";
