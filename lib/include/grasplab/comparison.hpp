@@ -2,7 +2,10 @@
 // each method's success rate with its Wilson interval, the difference to the first method,
 // Fisher's exact test on the 2 x 2 table of successes and failures, and, where the two methods ran
 // trials with the same seeds (common random numbers: the same placement, perception error and
-// noise), McNemar's exact test on those pairs; failure classes side by side.
+// noise), McNemar's exact test on those pairs; failure classes side by side. A seed fixes the
+// scene only through the descriptor's objects, placements and perception models: folders from
+// descriptors that define the same level names differently pair trials that did not meet the
+// same scene (one study with a method factor, or copies differing only in methods, are safe).
 #pragma once
 
 #include <cmath>
