@@ -10,12 +10,17 @@
 #include "text_table.hpp"
 
 namespace grasplab {
+namespace {
+
+// log of the binomial coefficient (top choose k).
+double logChoose(int top, int k) { return std::lgamma(top + 1.0) - std::lgamma(k + 1.0) - std::lgamma(top - k + 1.0); }
+
+}  // namespace
 
 double fisherExactTwoSided(int a, int b, int c, int d) {
   if (a < 0 || b < 0 || c < 0 || d < 0) return NAN;
   const int row1 = a + b, row2 = c + d, col1 = a + c, n = a + b + c + d;
   if (n == 0) return 1.0;
-  auto logChoose = [](int top, int k) { return std::lgamma(top + 1.0) - std::lgamma(k + 1.0) - std::lgamma(top - k + 1.0); };
   // P(x) for the top-left cell x, hypergeometric with the margins fixed.
   auto logP = [&](int x) { return logChoose(row1, x) + logChoose(row2, col1 - x) - logChoose(n, col1); };
   const double observed = logP(a);
@@ -35,7 +40,7 @@ double mcnemarExactTwoSided(int only_first, int only_second) {
   // 2 P(X <= min(b, c)) for X ~ Binomial(n, 1/2), capped at 1.
   const int k = std::min(only_first, only_second);
   double tail = 0.0;
-  for (int x = 0; x <= k; ++x) tail += std::exp(std::lgamma(n + 1.0) - std::lgamma(x + 1.0) - std::lgamma(n - x + 1.0) - n * std::log(2.0));
+  for (int x = 0; x <= k; ++x) tail += std::exp(logChoose(n, x) - n * std::log(2.0));
   return std::min(1.0, 2.0 * tail);
 }
 
