@@ -145,6 +145,41 @@ TEST(Friction, BoxOnInclineHoldsBelowAndSlidesAboveTheFrictionAngle) {
   EXPECT_GT(slid, 0.05) << "mu " << mu << ": the box moved only " << slid * 1e3 << " mm at tan(theta) = mu + 0.05";
 }
 
+// PhysicsSettings::soft_contact_multipoint_iterations: a pair with a soft (compliant) collider gets
+// its own perturbation count, every other pair the world's. Bullet applies a contact stiffness at
+// every manifold point, so this is what decides how stiff a pad contact is. A cylinder of rubber
+// (soft: assets/materials.toml gives it a stiffness) or of wood lies on a disc (a cylinder-cylinder
+// pair: the cylinder-box pair has its own threshold).
+int firstContactPoints(int soft_iterations, const char* material) {
+  const std::string plate = R"(<robot name="plate"><link name="plate"><collision><origin xyz="0 0 -0.02"/>
+    <geometry><cylinder radius="0.2" length="0.04"/></geometry></collision><contact><material name="wood"/></contact></link></robot>)";
+  const std::string cylinder = std::string(R"(<robot name="rod"><link name="rod"><inertial><mass value="0.2"/>
+    <inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial>
+    <collision><origin rpy="0 1.5707963 0"/><geometry><cylinder radius="0.01" length="0.1"/></geometry></collision>
+    <contact><material name=")") + material + R"("/></contact></link></robot>)";
+  const auto& opt = test::options();
+  PhysicsSettings settings;
+  settings.soft_contact_multipoint_iterations = soft_iterations;
+  World world(settings, opt.materials);
+  world.addBody(loadUrdfString(plate, "plate", ".", opt), btTransform::getIdentity(), BodyOptions{"plate", true, false});
+  // Resting on the plate, 0.5 mm into it, so that the first step finds the contact.
+  world.addBody(loadUrdfString(cylinder, "rod", ".", opt), btTransform(btQuaternion::getIdentity(), btVector3(0, 0, 0.0095)),
+                BodyOptions{"rod", false, true});
+  world.step();
+  return static_cast<int>(world.contacts().size());
+}
+
+TEST(SoftContact, APadContactKeepsOnePointUnlessSoftPairsArePerturbed) {
+  ASSERT_GT(test::options().materials.material("rubber").contact_stiffness_npm, 0.0);
+  ASSERT_EQ(test::options().materials.material("wood").contact_stiffness_npm, 0.0);
+  const int rigid = firstContactPoints(0, "wood");
+  const int soft_single = firstContactPoints(0, "rubber");
+  const int soft_perturbed = firstContactPoints(3, "rubber");
+  EXPECT_GE(rigid, 2) << "a rigid cylinder on a face is perturbed for several points whatever the soft setting";
+  EXPECT_EQ(soft_single, 1) << "a soft pair with 0 perturbation iterations keeps one point";
+  EXPECT_EQ(soft_perturbed, rigid) << "with the world's iterations a soft pair is perturbed like any other";
+}
+
 TEST(Determinism, SameSceneTwiceGivesBitIdenticalStates) {
   auto run = []() {
     TableScene s = objectOnTable("hammer", 0.05);

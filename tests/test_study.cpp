@@ -34,6 +34,7 @@ warmstarting_factor = 0.2
 collision_margin_m = 0.002
 convex_multipoint_iterations = 4
 convex_multipoint_min_points = 2
+soft_contact_multipoint_iterations = 0
 linear_damping = 0.01
 angular_damping = 0.02
 max_joint_velocity_radps = 50
@@ -118,6 +119,7 @@ TEST(Descriptor, ParsesEveryField) {
   EXPECT_DOUBLE_EQ(s.physics.collision_margin_m, 0.002);
   EXPECT_EQ(s.physics.convex_multipoint_iterations, 4);
   EXPECT_EQ(s.physics.convex_multipoint_min_points, 2);
+  EXPECT_EQ(s.physics.soft_contact_multipoint_iterations, 0);
   EXPECT_DOUBLE_EQ(s.physics.linear_damping, 0.01);
   EXPECT_DOUBLE_EQ(s.physics.angular_damping, 0.02);
   EXPECT_DOUBLE_EQ(s.physics.max_joint_velocity_radps, 50);
@@ -146,7 +148,7 @@ TEST(Descriptor, ParsesEveryField) {
   EXPECT_DOUBLE_EQ(pen.placement.half_size_m[1], 0.02);
   EXPECT_NEAR(pen.placement.yaw_rad[0], -30 * kDeg, 1e-12);
   EXPECT_EQ(pen.trials, 7);
-  EXPECT_EQ(pen.where.line, 45);
+  EXPECT_EQ(pen.where.line, 46);
   ASSERT_EQ(s.preshapes.size(), 1u);
   EXPECT_DOUBLE_EQ(s.preshapes[0].spread_rad, 0.1);
   EXPECT_DOUBLE_EQ(s.preshapes[0].inner_rad[2], 1.2);

@@ -261,6 +261,7 @@ void readPhysics(TableReader& r, PhysicsSettings& p) {
   r.integer("convex_multipoint_iterations", p.convex_multipoint_iterations, 0, 64);
   r.integer("convex_multipoint_min_points", p.convex_multipoint_min_points, 0, 64);
   r.integer("cylinder_box_multipoint_min_points", p.cylinder_box_multipoint_min_points, 0, 64);
+  r.integer("soft_contact_multipoint_iterations", p.soft_contact_multipoint_iterations, 0, 64);
   r.real("linear_damping", p.linear_damping, 0.0, 10.0, "1/s");
   r.real("angular_damping", p.angular_damping, 0.0, 10.0, "1/s");
   r.real("max_joint_velocity_radps", p.max_joint_velocity_radps, 1.0, 1e4, "rad/s");

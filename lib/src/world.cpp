@@ -133,6 +133,36 @@ ContactPoint contactPointOf(const ColliderInfo& a, const ColliderInfo& b, const 
   return c;
 }
 
+// Convex-convex contact with Bullet's multi-point perturbation chosen per collider pair: a pair in
+// which either collider has a contact stiffness (a soft pad) gets `soft_iterations`, every other
+// pair the world's setting (PhysicsSettings::soft_contact_multipoint_iterations says why).
+// Colliders are looked up by their user index in `infos`, filled before any pair is created.
+class PerPairConvexCreateFunc : public btConvexConvexAlgorithm::CreateFunc {
+ public:
+  PerPairConvexCreateFunc(btConvexPenetrationDepthSolver* solver, const std::vector<ColliderInfo>* infos, int iterations,
+                          int min_points, int soft_iterations)
+      : btConvexConvexAlgorithm::CreateFunc(solver), infos_(infos), soft_iterations_(soft_iterations) {
+    m_numPerturbationIterations = iterations;
+    m_minimumPointsPerturbationThreshold = min_points;
+  }
+  btCollisionAlgorithm* CreateCollisionAlgorithm(btCollisionAlgorithmConstructionInfo& ci, const btCollisionObjectWrapper* a,
+                                                 const btCollisionObjectWrapper* b) override {
+    const bool is_soft = soft(a) || soft(b);
+    const int iterations = is_soft ? soft_iterations_ : m_numPerturbationIterations;
+    void* memory = ci.m_dispatcher1->allocateCollisionAlgorithm(sizeof(btConvexConvexAlgorithm));
+    return new (memory) btConvexConvexAlgorithm(ci.m_manifold, ci, a, b, m_pdSolver, iterations, m_minimumPointsPerturbationThreshold);
+  }
+
+ private:
+  bool soft(const btCollisionObjectWrapper* w) const {
+    const int index = w->getCollisionObject()->getUserIndex();
+    if (index < 0 || static_cast<std::size_t>(index) >= infos_->size()) return false;
+    return (*infos_)[static_cast<std::size_t>(index)].coefficients.contact_stiffness_npm > 0.0;
+  }
+  const std::vector<ColliderInfo>* infos_;
+  int soft_iterations_;
+};
+
 }  // namespace
 
 struct World::Impl {
@@ -140,6 +170,8 @@ struct World::Impl {
   // The cylinder-box pair's own contact algorithm (see PhysicsSettings::cylinder_box_multipoint_min_points).
   std::unique_ptr<btGjkEpaPenetrationDepthSolver> cylinder_box_depth;
   std::unique_ptr<btConvexConvexAlgorithm::CreateFunc> cylinder_box;
+  std::unique_ptr<btGjkEpaPenetrationDepthSolver> convex_depth;
+  std::unique_ptr<PerPairConvexCreateFunc> convex;
   std::unique_ptr<btCollisionDispatcher> dispatcher;
   std::unique_ptr<btDbvtBroadphase> broadphase;
   std::unique_ptr<btMultiBodyConstraintSolver> solver;
@@ -211,9 +243,24 @@ World::World(const PhysicsSettings& settings, const MaterialTable& materials)
                                                       settings.convex_multipoint_min_points);
   w.dispatcher = std::make_unique<btCollisionDispatcher>(w.configuration.get());
   w.cylinder_box_depth = std::make_unique<btGjkEpaPenetrationDepthSolver>();
-  w.cylinder_box = std::make_unique<btConvexConvexAlgorithm::CreateFunc>(w.cylinder_box_depth.get());
-  w.cylinder_box->m_numPerturbationIterations = settings.convex_multipoint_iterations;
-  w.cylinder_box->m_minimumPointsPerturbationThreshold = settings.cylinder_box_multipoint_min_points;
+  // Every convex pair goes through the per-pair rule (sphere-sphere and box-box keep Bullet's
+  // dedicated algorithms); the cylinder-box pair keeps its own threshold.
+  const int soft_iterations = settings.soft_contact_multipoint_iterations;
+  w.cylinder_box = std::make_unique<PerPairConvexCreateFunc>(w.cylinder_box_depth.get(), &w.collider_infos,
+                                                             settings.convex_multipoint_iterations,
+                                                             settings.cylinder_box_multipoint_min_points, soft_iterations);
+  w.convex_depth = std::make_unique<btGjkEpaPenetrationDepthSolver>();
+  w.convex = std::make_unique<PerPairConvexCreateFunc>(w.convex_depth.get(), &w.collider_infos,
+                                                       settings.convex_multipoint_iterations,
+                                                       settings.convex_multipoint_min_points, soft_iterations);
+  const int convex_types[] = {SPHERE_SHAPE_PROXYTYPE, CYLINDER_SHAPE_PROXYTYPE, CONVEX_HULL_SHAPE_PROXYTYPE, BOX_SHAPE_PROXYTYPE};
+  for (int t0 : convex_types)
+    for (int t1 : convex_types) {
+      const bool same = t0 == t1 && (t0 == SPHERE_SHAPE_PROXYTYPE || t0 == BOX_SHAPE_PROXYTYPE);
+      const bool cylinder_box = (t0 == CYLINDER_SHAPE_PROXYTYPE && t1 == BOX_SHAPE_PROXYTYPE) ||
+                                (t0 == BOX_SHAPE_PROXYTYPE && t1 == CYLINDER_SHAPE_PROXYTYPE);
+      if (!same && !cylinder_box) w.dispatcher->registerCollisionCreateFunc(t0, t1, w.convex.get());
+    }
   w.dispatcher->registerCollisionCreateFunc(CYLINDER_SHAPE_PROXYTYPE, BOX_SHAPE_PROXYTYPE, w.cylinder_box.get());
   w.dispatcher->registerCollisionCreateFunc(BOX_SHAPE_PROXYTYPE, CYLINDER_SHAPE_PROXYTYPE, w.cylinder_box.get());
   w.broadphase = std::make_unique<btDbvtBroadphase>();

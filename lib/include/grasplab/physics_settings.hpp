@@ -35,6 +35,14 @@ struct PhysicsSettings {
   // pose/yaw cases still rolled). With 1 the pair is perturbed only while it has no point yet
   // (a first touch), and none of 72 cases moves.
   int cylinder_box_multipoint_min_points = 1;
+  // Perturbation iterations for a convex pair in which either side has a contact stiffness (a
+  // soft rubber pad, assets/materials.toml). Bullet applies the stiffness at each manifold point,
+  // so perturbed extra points stiffen a pad by their count (one to four, with the geometry). 0
+  // keeps one point per pad contact (the pad as stiff as its material says, its patch's twist
+  // resistance the material's spinning friction) and runs Table I 2.1x faster; measured and not
+  // adopted as the default on 2026-12-17 (session 18): with it 4 of the 8 release test placements
+  // and the shovel's envelop fail (BENCHMARKS.md). The default, 3, is what every pair gets.
+  int soft_contact_multipoint_iterations = 3;
 
   // --- Bodies
   double linear_damping = 0.0;               // 1/s; btMultiBody default 0.04 replaced on purpose
