@@ -39,8 +39,9 @@ double mcnemarExactTwoSided(int only_first, int only_second) {
   if (n == 0) return 1.0;
   // 2 P(X <= min(b, c)) for X ~ Binomial(n, 1/2), capped at 1.
   const int k = std::min(only_first, only_second);
+  const double log_half_to_n = -n * std::log(2.0);
   double tail = 0.0;
-  for (int x = 0; x <= k; ++x) tail += std::exp(logChoose(n, x) - n * std::log(2.0));
+  for (int x = 0; x <= k; ++x) tail += std::exp(logChoose(n, x) + log_half_to_n);
   return std::min(1.0, 2.0 * tail);
 }
 

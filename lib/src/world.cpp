@@ -167,10 +167,11 @@ class PerPairConvexCreateFunc : public btConvexConvexAlgorithm::CreateFunc {
 
 struct World::Impl {
   std::unique_ptr<btDefaultCollisionConfiguration> configuration;
-  // The cylinder-box pair's own contact algorithm (see PhysicsSettings::cylinder_box_multipoint_min_points).
-  std::unique_ptr<btGjkEpaPenetrationDepthSolver> cylinder_box_depth;
-  std::unique_ptr<btConvexConvexAlgorithm::CreateFunc> cylinder_box;
+  // Convex pairs' contact algorithms: the cylinder-box pair with its own threshold (see
+  // PhysicsSettings::cylinder_box_multipoint_min_points), the others with the world's; both share
+  // one (stateless) penetration depth solver.
   std::unique_ptr<btGjkEpaPenetrationDepthSolver> convex_depth;
+  std::unique_ptr<PerPairConvexCreateFunc> cylinder_box;
   std::unique_ptr<PerPairConvexCreateFunc> convex;
   std::unique_ptr<btCollisionDispatcher> dispatcher;
   std::unique_ptr<btDbvtBroadphase> broadphase;
@@ -242,27 +243,24 @@ World::World(const PhysicsSettings& settings, const MaterialTable& materials)
   w.configuration->setPlaneConvexMultipointIterations(settings.convex_multipoint_iterations,
                                                       settings.convex_multipoint_min_points);
   w.dispatcher = std::make_unique<btCollisionDispatcher>(w.configuration.get());
-  w.cylinder_box_depth = std::make_unique<btGjkEpaPenetrationDepthSolver>();
-  // Every convex pair goes through the per-pair rule (sphere-sphere and box-box keep Bullet's
-  // dedicated algorithms); the cylinder-box pair keeps its own threshold.
+  // Every convex pair goes through the per-pair rule; sphere-sphere and box-box keep Bullet's
+  // dedicated algorithms.
   const int soft_iterations = settings.soft_contact_multipoint_iterations;
-  w.cylinder_box = std::make_unique<PerPairConvexCreateFunc>(w.cylinder_box_depth.get(), &w.collider_infos,
+  w.convex_depth = std::make_unique<btGjkEpaPenetrationDepthSolver>();
+  w.cylinder_box = std::make_unique<PerPairConvexCreateFunc>(w.convex_depth.get(), &w.collider_infos,
                                                              settings.convex_multipoint_iterations,
                                                              settings.cylinder_box_multipoint_min_points, soft_iterations);
-  w.convex_depth = std::make_unique<btGjkEpaPenetrationDepthSolver>();
   w.convex = std::make_unique<PerPairConvexCreateFunc>(w.convex_depth.get(), &w.collider_infos,
                                                        settings.convex_multipoint_iterations,
                                                        settings.convex_multipoint_min_points, soft_iterations);
   const int convex_types[] = {SPHERE_SHAPE_PROXYTYPE, CYLINDER_SHAPE_PROXYTYPE, CONVEX_HULL_SHAPE_PROXYTYPE, BOX_SHAPE_PROXYTYPE};
   for (int t0 : convex_types)
     for (int t1 : convex_types) {
-      const bool same = t0 == t1 && (t0 == SPHERE_SHAPE_PROXYTYPE || t0 == BOX_SHAPE_PROXYTYPE);
+      if (t0 == t1 && (t0 == SPHERE_SHAPE_PROXYTYPE || t0 == BOX_SHAPE_PROXYTYPE)) continue;
       const bool cylinder_box = (t0 == CYLINDER_SHAPE_PROXYTYPE && t1 == BOX_SHAPE_PROXYTYPE) ||
                                 (t0 == BOX_SHAPE_PROXYTYPE && t1 == CYLINDER_SHAPE_PROXYTYPE);
-      if (!same && !cylinder_box) w.dispatcher->registerCollisionCreateFunc(t0, t1, w.convex.get());
+      w.dispatcher->registerCollisionCreateFunc(t0, t1, cylinder_box ? w.cylinder_box.get() : w.convex.get());
     }
-  w.dispatcher->registerCollisionCreateFunc(CYLINDER_SHAPE_PROXYTYPE, BOX_SHAPE_PROXYTYPE, w.cylinder_box.get());
-  w.dispatcher->registerCollisionCreateFunc(BOX_SHAPE_PROXYTYPE, CYLINDER_SHAPE_PROXYTYPE, w.cylinder_box.get());
   w.broadphase = std::make_unique<btDbvtBroadphase>();
   w.solver = std::make_unique<btMultiBodyConstraintSolver>();
   w.world = std::make_unique<ContactMaterialWorld>(w.dispatcher.get(), w.broadphase.get(), w.solver.get(),
