@@ -122,10 +122,11 @@ TEST(EnvelopAndLift, ThePipeIsEnclosedByTheFingersAndLifted) {
 
 // The release after landing, pinch and a 10 cm lift and 8 cm carry, for objects lifted at exact
 // pose, at several yaws (rad) on the table: within the 1 cm the issue asks for in every placement
-// since compliant_release 1.3.0 (the grip eases over 0.5 s instead of 1 s). Measured 2026-12-17:
-// Maglite 2.2 / 6.9 / 7.6 mm at yaw 0 / +0.4 / -0.4, screwdriver 8.8 / 8.8 / 1.7 mm, cellphone
-// 1.4 mm, pen 1.3 mm. With 1.2.0 (1 s): Maglite 2.8 / 7.0 / 7.7 mm, screwdriver 11.1 / 9.9 /
-// 1.1 mm, cellphone 1.4 mm, pen 1.5 mm (7 of 8); earlier figures in docs/measurement-history.md.
+// since compliant_release 1.3.0 (the grip eases over 0.5 s instead of 1 s). Measured 2026-12-17
+// (session 19, the pads without rolling friction): Maglite 2.3 / 6.7 / 8.6 mm at yaw 0 / +0.4 /
+// -0.4, screwdriver 1.1 / 6.6 / 5.1 mm, cellphone 1.8 mm, pen 1.6 mm; with the pads' earlier
+// rolling friction 2.2 / 6.9 / 7.6, 8.8 / 8.8 / 1.7, 1.4 and 1.3 mm; earlier figures in
+// docs/measurement-history.md.
 struct ReleaseCase {
   const char* object;
   double yaw_rad;
