@@ -19,6 +19,12 @@ done
 check smoke "$grasplab" smoke --assets "$assets" --seconds 2
 check plugins sh -c "'$grasplab' plugins | grep -q '^compliant_landing '"
 check plugins-json sh -c "'$grasplab' plugins --json | /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); p=[x for x in d[\"plugins\"] if x[\"name\"]==\"compliant_landing\"][0]; assert any(q[\"name\"]==\"strain_threshold_counts\" and q[\"default\"]==50 for q in p[\"parameters\"])'"
+# The benchmark's figures as fields (issue 8), on a quick landing study: every field present and
+# positive, and the per-primitive real-time factor for the one primitive the study runs.
+bench_study="$(cd "$(dirname "$0")" && pwd)/data/studies/kill_resume.toml"
+check bench-json sh -c "'$grasplab' bench --json --assets '$assets' --descriptor '$bench_study' --study-trials 1 | /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); keys=(\"raw_bullet_steps_per_s\",\"grasplab_steps_per_s\",\"trial_rtf\",\"trials_per_min_j1\",\"trials_per_min_j2\",\"parallel_efficiency\",\"world_peak_rss_mb\",\"study_startup_s\"); assert all(d[k] > 0 for k in keys), d; assert d[\"overhead_ratio\"] > -1; assert d[\"phase_rtf\"][\"compliant_landing\"] > 0; assert all(t[\"steps\"][0][\"step\"] == \"compliant_landing\" for t in d[\"trials\"])'"
+# A relative --assets is relative to the working directory, not to the descriptor's folder.
+check assets-relative-to-cwd sh -c "cd '$assets/..' && '$grasplab' validate --assets '$(basename "$assets")' '$bench_study'"
 rm -f /tmp/grasplab_cli_smoke.$$
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -3,7 +3,8 @@
 //   1. Bullet alone: the wall time inside Bullet's stepSimulation during the trials below (the
 //      same worlds in the same states), as physics steps per second;
 //   2. GraspLab: the same steps with sensors, controllers and the running primitives;
-//   3. one full trial per object of the descriptor: wall time and real-time factor;
+//   3. one full trial per object of the descriptor: wall time and real-time factor, overall and
+//      per primitive (phase_rtf);
 //   4. a study of N trials with -j 1 and -j 2: trials per minute and parallel efficiency;
 //   5. peak memory of one trial (a forked child runs it; its peak RSS above its start).
 #include <sys/resource.h>
@@ -15,6 +16,7 @@
 #include <fstream>
 #include <iomanip>
 #include <iostream>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <thread>
 
@@ -103,14 +105,33 @@ Action addBench(CLI::App& app, const CommonOptions& common) {
     nlohmann::json trials = nlohmann::json::array();
     double wall = 0.0, physics = 0.0, sim = 0.0;
     std::int64_t steps = 0;
+    // Per primitive, summed over the trials: simulated and wall seconds (the phases differ: the
+    // held ones carry the most contact rows).
+    std::vector<std::string> phase_order;
+    std::map<std::string, std::pair<double, double>> phase_sim_wall_s;
     for (const Condition& c : conditions) {
       const TrialRecord r = runTrial(study, c, 0);
       wall += r.wall_time_s;
       physics += r.physics_wall_time_s;
       sim += r.sim_time_s;
       steps += r.physics_steps;
+      nlohmann::json trial_steps = nlohmann::json::array();
+      for (std::size_t i = 0; i < r.durations_s.size() && i < r.step_wall_times_s.size(); ++i) {
+        const auto& [name, sim_s] = r.durations_s[i];
+        const double wall_s = r.step_wall_times_s[i].second;
+        trial_steps.push_back({{"step", name}, {"sim_s", sim_s}, {"wall_s", wall_s}, {"rtf", wall_s > 0.0 ? sim_s / wall_s : 0.0}});
+        if (!phase_sim_wall_s.count(name)) phase_order.push_back(name);
+        phase_sim_wall_s[name].first += sim_s;
+        phase_sim_wall_s[name].second += wall_s;
+      }
       trials.push_back({{"condition", c.id}, {"outcome", r.outcome}, {"wall_s", r.wall_time_s}, {"sim_s", r.sim_time_s},
-                        {"rtf", r.sim_time_s / r.wall_time_s}, {"bullet_share", r.physics_wall_time_s / r.wall_time_s}});
+                        {"rtf", r.sim_time_s / r.wall_time_s}, {"bullet_share", r.physics_wall_time_s / r.wall_time_s},
+                        {"steps", trial_steps}});
+    }
+    nlohmann::json phase_rtf = nlohmann::json::object();
+    for (const std::string& name : phase_order) {
+      const auto& [sim_s, wall_s] = phase_sim_wall_s[name];
+      phase_rtf[name] = wall_s > 0.0 ? sim_s / wall_s : 0.0;
     }
     const double raw_steps_per_s = steps / physics;
     const double grasplab_steps_per_s = steps / wall;
@@ -132,6 +153,7 @@ Action addBench(CLI::App& app, const CommonOptions& common) {
                         {"grasplab_steps_per_s", grasplab_steps_per_s},
                         {"overhead_ratio", wall / physics - 1.0},
                         {"trial_rtf", sim / wall},
+                        {"phase_rtf", phase_rtf},
                         {"trials", trials},
                         {"trials_per_min_j1", tpm1},
                         {"trials_per_min_j2", tpm2},
@@ -151,6 +173,10 @@ Action addBench(CLI::App& app, const CommonOptions& common) {
     for (const auto& t : trials)
       std::cout << "  " << std::left << std::setw(64) << t["condition"].get<std::string>() << std::right << " rtf "
                 << t["rtf"].get<double>() << "  " << t["outcome"].get<std::string>() << "\n";
+    std::cout << "real-time factor per primitive (summed over those trials; simulated s / wall s)\n";
+    for (const std::string& name : phase_order)
+      std::cout << "  " << std::left << std::setw(24) << name << std::right << " rtf " << phase_rtf[name].get<double>() << "  ("
+                << phase_sim_wall_s[name].first << " simulated s)\n";
     std::cout << "study -j 1             " << tpm1 << " trials/min\n"
               << "study -j 2             " << tpm2 << " trials/min (parallel efficiency " << 100.0 * tpm2 / (2.0 * tpm1) << " %)\n"
               << "one trial's peak RSS   " << memory_mb << " MB\n";

@@ -1,4 +1,5 @@
 // grasplab: the command-line program, a thin layer over the library.
+#include <filesystem>
 #include <iostream>
 #include <map>
 
@@ -13,7 +14,9 @@ std::string assetDirectory(const CommonOptions& common) {
   std::string dir = common.assets.empty() ? defaultAssetDirectory() : common.assets;
   if (dir.empty())
     throw InputError(SourceLocation{}, "no asset directory found: pass --assets DIR or set GRASPLAB_ASSETS");
-  return dir;
+  // A path from the command line or the environment is relative to the working directory, not
+  // to a descriptor that later receives it (a descriptor's own study.assets is relative to it).
+  return std::filesystem::absolute(dir).lexically_normal().string();
 }
 
 }  // namespace grasplab::cli
@@ -63,6 +66,9 @@ int main(int argc, char** argv) {
     app.exit(e);
     return 2;
   }
+  // --assets is relative to the working directory (loadSpec hands it to descriptors, whose own
+  // study.assets is relative to the descriptor's folder).
+  if (!common.assets.empty()) common.assets = std::filesystem::absolute(common.assets).lexically_normal().string();
   try {
     for (auto& [sub, action] : actions)
       if (sub->parsed()) return action();

@@ -552,6 +552,7 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
     // The scene has no floor: an object pushed off the table's edge would fall until the blow-up
     // check calls it a sim_error. The judge ends the primitive once it is below the table instead.
     auto fellOffTheTable = [&] { return riseOf() < -kFallenOffTheTableM; };
+    const auto step_wall_start = std::chrono::steady_clock::now();
     const PrimitiveOutcome o = runPrimitive(session, instance, step.spec.time_budget_s, [&](const grasplab_sensor_frame& f, const PrimitiveStep& s) {
       const GroundTruthContacts c = measureContactForces(world.bullet(), session.rig());
       rec.peak_fingertip_force_n = std::max(rec.peak_fingertip_force_n, c.peak_finger_force_n);
@@ -591,6 +592,7 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
       trace(row);
     }, fellOffTheTable);
     rec.durations_s.emplace_back(name, o.duration_s);
+    rec.step_wall_times_s.emplace_back(name, std::chrono::duration<double>(std::chrono::steady_clock::now() - step_wall_start).count());
     for (const auto& [k, v] : o.metrics) rec.metrics.emplace_back(name + "." + k, v);
     rec.state_hashes.emplace_back(world.time(), world.stateHash());
     if (step.spec.role == "landing") {

@@ -77,6 +77,7 @@ struct TrialRecord {
   double placement_tilt_rad = NAN;      // change of the long axis elevation over the trial
   std::string touch_order;              // e.g. "2,1,3" (fingers 1..3) from the landing's metrics
   std::vector<std::pair<std::string, double>> durations_s;  // per step, by plugin name
+  std::vector<std::pair<std::string, double>> step_wall_times_s;  // per step, wall s (benchmarks; not stored)
   std::vector<std::pair<std::string, double>> metrics;      // "plugin.metric" -> value
   std::vector<std::pair<std::string, double>> samples;      // what was drawn: placement, errors
   double sim_time_s = 0.0;
