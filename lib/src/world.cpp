@@ -55,13 +55,52 @@ struct ColliderInfo {
   ContactCoefficients coefficients;
 };
 
+// The contact coefficients of each collider pair, combined once (the two colliders' own
+// coefficients, a [[pair]] entry for their materials, the links' explicit overrides): the
+// combination looks up material names, too slow to repeat for every manifold at every step.
+// Shared by the solver's material pass and the per-pair contact algorithm, so that both agree on
+// which pairs are soft.
+class PairCoefficients {
+ public:
+  PairCoefficients(const MaterialTable* materials, const std::vector<ColliderInfo>* infos) : materials_(materials), infos_(infos) {}
+
+  // Colliders by their user index (ColliderInfo position).
+  const ContactCoefficients& of(std::size_t a, std::size_t b) {
+    const auto key = std::make_pair(std::min(a, b), std::max(a, b));
+    auto it = cache_.find(key);
+    if (it == cache_.end()) it = cache_.emplace(key, combine(a, b)).first;
+    return it->second;
+  }
+
+ private:
+  ContactCoefficients combine(std::size_t a, std::size_t b) const {
+    const ColliderInfo& x = (*infos_)[a];
+    const ColliderInfo& y = (*infos_)[b];
+    ContactCoefficients c = MaterialTable::combine(x.coefficients, y.coefficients);
+    if (materials_->hasPair(x.material, y.material)) {
+      const ContactCoefficients pair = materials_->combine(x.material, y.material);
+      // A pair entry applies to each coefficient neither link overrides explicitly.
+      if (!x.overrides.lateral_friction && !y.overrides.lateral_friction) c.lateral_friction = pair.lateral_friction;
+      if (!x.overrides.spinning_friction && !y.overrides.spinning_friction) c.spinning_friction = pair.spinning_friction;
+      if (!x.overrides.rolling_friction && !y.overrides.rolling_friction) c.rolling_friction = pair.rolling_friction;
+      if (!x.overrides.restitution && !y.overrides.restitution) c.restitution = pair.restitution;
+      c.contact_stiffness_npm = pair.contact_stiffness_npm;
+      c.contact_damping_nspm = pair.contact_damping_nspm;
+    }
+    return c;
+  }
+
+  const MaterialTable* materials_;
+  const std::vector<ColliderInfo>* infos_;
+  std::map<std::pair<std::size_t, std::size_t>, ContactCoefficients> cache_;
+};
+
 // The multibody world with per-pair contact coefficients applied before each solve, instead of
 // Bullet's product rule, without touching Bullet's process-wide callbacks.
 class ContactMaterialWorld : public btMultiBodyDynamicsWorld {
  public:
   using btMultiBodyDynamicsWorld::btMultiBodyDynamicsWorld;
-  const MaterialTable* materials = nullptr;
-  std::vector<ColliderInfo>* infos = nullptr;
+  PairCoefficients* pairs = nullptr;
 
   void solveConstraints(btContactSolverInfo& solver_info) override {
     btDispatcher* dispatcher = getDispatcher();
@@ -72,7 +111,7 @@ class ContactMaterialWorld : public btMultiBodyDynamicsWorld {
       const int ia = m->getBody0()->getUserIndex();
       const int ib = m->getBody1()->getUserIndex();
       if (ia < 0 || ib < 0) continue;
-      const ContactCoefficients& c = coefficients(static_cast<std::size_t>(ia), static_cast<std::size_t>(ib));
+      const ContactCoefficients& c = pairs->of(static_cast<std::size_t>(ia), static_cast<std::size_t>(ib));
       for (int k = 0; k < m->getNumContacts(); ++k) {
         btManifoldPoint& p = m->getContactPoint(k);
         p.m_combinedFriction = c.lateral_friction;
@@ -87,34 +126,6 @@ class ContactMaterialWorld : public btMultiBodyDynamicsWorld {
       }
     }
     btMultiBodyDynamicsWorld::solveConstraints(solver_info);
-  }
-
- private:
-  // Per collider pair, computed once: the combination looks up material names, too slow to
-  // repeat for every manifold at every step.
-  const ContactCoefficients& coefficients(std::size_t a, std::size_t b) {
-    const auto key = std::make_pair(std::min(a, b), std::max(a, b));
-    auto it = cache_.find(key);
-    if (it == cache_.end()) it = cache_.emplace(key, combineColliders(a, b)).first;
-    return it->second;
-  }
-  std::map<std::pair<std::size_t, std::size_t>, ContactCoefficients> cache_;
-
-  ContactCoefficients combineColliders(std::size_t a, std::size_t b) const {
-    const ColliderInfo& x = (*infos)[a];
-    const ColliderInfo& y = (*infos)[b];
-    ContactCoefficients c = MaterialTable::combine(x.coefficients, y.coefficients);
-    if (materials->hasPair(x.material, y.material)) {
-      const ContactCoefficients pair = materials->combine(x.material, y.material);
-      // A pair entry applies to each coefficient neither link overrides explicitly.
-      if (!x.overrides.lateral_friction && !y.overrides.lateral_friction) c.lateral_friction = pair.lateral_friction;
-      if (!x.overrides.spinning_friction && !y.overrides.spinning_friction) c.spinning_friction = pair.spinning_friction;
-      if (!x.overrides.rolling_friction && !y.overrides.rolling_friction) c.rolling_friction = pair.rolling_friction;
-      if (!x.overrides.restitution && !y.overrides.restitution) c.restitution = pair.restitution;
-      c.contact_stiffness_npm = pair.contact_stiffness_npm;
-      c.contact_damping_nspm = pair.contact_damping_nspm;
-    }
-    return c;
   }
 };
 
@@ -136,30 +147,30 @@ ContactPoint contactPointOf(const ColliderInfo& a, const ColliderInfo& b, const 
 // Convex-convex contact with Bullet's multi-point perturbation chosen per collider pair: a pair in
 // which either collider has a contact stiffness (a soft pad) gets `soft_iterations`, every other
 // pair the world's setting (PhysicsSettings::soft_contact_multipoint_iterations says why).
-// Colliders are looked up by their user index in `infos`, filled before any pair is created.
 class PerPairConvexCreateFunc : public btConvexConvexAlgorithm::CreateFunc {
  public:
-  PerPairConvexCreateFunc(btConvexPenetrationDepthSolver* solver, const std::vector<ColliderInfo>* infos, int iterations,
-                          int min_points, int soft_iterations)
-      : btConvexConvexAlgorithm::CreateFunc(solver), infos_(infos), soft_iterations_(soft_iterations) {
+  PerPairConvexCreateFunc(btConvexPenetrationDepthSolver* solver, PairCoefficients* pairs, int iterations, int min_points,
+                          int soft_iterations)
+      : btConvexConvexAlgorithm::CreateFunc(solver), pairs_(pairs), soft_iterations_(soft_iterations) {
     m_numPerturbationIterations = iterations;
     m_minimumPointsPerturbationThreshold = min_points;
   }
   btCollisionAlgorithm* CreateCollisionAlgorithm(btCollisionAlgorithmConstructionInfo& ci, const btCollisionObjectWrapper* a,
                                                  const btCollisionObjectWrapper* b) override {
-    const bool is_soft = soft(a) || soft(b);
-    const int iterations = is_soft ? soft_iterations_ : m_numPerturbationIterations;
+    const int iterations = soft(a, b) ? soft_iterations_ : m_numPerturbationIterations;
     void* memory = ci.m_dispatcher1->allocateCollisionAlgorithm(sizeof(btConvexConvexAlgorithm));
     return new (memory) btConvexConvexAlgorithm(ci.m_manifold, ci, a, b, m_pdSolver, iterations, m_minimumPointsPerturbationThreshold);
   }
 
  private:
-  bool soft(const btCollisionObjectWrapper* w) const {
-    const int index = w->getCollisionObject()->getUserIndex();
-    if (index < 0 || static_cast<std::size_t>(index) >= infos_->size()) return false;
-    return (*infos_)[static_cast<std::size_t>(index)].coefficients.contact_stiffness_npm > 0.0;
+  // Soft: the pair's combined coefficients (the ones the solver applies) have a stiffness.
+  bool soft(const btCollisionObjectWrapper* a, const btCollisionObjectWrapper* b) const {
+    const int ia = a->getCollisionObject()->getUserIndex();
+    const int ib = b->getCollisionObject()->getUserIndex();
+    if (ia < 0 || ib < 0) return false;
+    return pairs_->of(static_cast<std::size_t>(ia), static_cast<std::size_t>(ib)).contact_stiffness_npm > 0.0;
   }
-  const std::vector<ColliderInfo>* infos_;
+  PairCoefficients* pairs_;
   int soft_iterations_;
 };
 
@@ -170,6 +181,9 @@ struct World::Impl {
   // Convex pairs' contact algorithms: the cylinder-box pair with its own threshold (see
   // PhysicsSettings::cylinder_box_multipoint_min_points), the others with the world's; both share
   // one (stateless) penetration depth solver.
+  // Per collider pair (over collider_infos and materials, below); read by the contact algorithms
+  // and the solver's material pass.
+  std::unique_ptr<PairCoefficients> pair_coefficients;
   std::unique_ptr<btGjkEpaPenetrationDepthSolver> convex_depth;
   std::unique_ptr<PerPairConvexCreateFunc> cylinder_box;
   std::unique_ptr<PerPairConvexCreateFunc> convex;
@@ -235,6 +249,7 @@ World::World(const PhysicsSettings& settings, const MaterialTable& materials)
     : settings_(settings), impl_(std::make_unique<Impl>()) {
   Impl& w = *impl_;
   w.materials = materials;
+  w.pair_coefficients = std::make_unique<PairCoefficients>(&w.materials, &w.collider_infos);
   w.configuration = std::make_unique<btDefaultCollisionConfiguration>();
   // Multi-point contact for convex pairs (a cylinder on a face gets several points, not one);
   // must be set before the dispatcher is created.
@@ -247,10 +262,10 @@ World::World(const PhysicsSettings& settings, const MaterialTable& materials)
   // dedicated algorithms.
   const int soft_iterations = settings.soft_contact_multipoint_iterations;
   w.convex_depth = std::make_unique<btGjkEpaPenetrationDepthSolver>();
-  w.cylinder_box = std::make_unique<PerPairConvexCreateFunc>(w.convex_depth.get(), &w.collider_infos,
+  w.cylinder_box = std::make_unique<PerPairConvexCreateFunc>(w.convex_depth.get(), w.pair_coefficients.get(),
                                                              settings.convex_multipoint_iterations,
                                                              settings.cylinder_box_multipoint_min_points, soft_iterations);
-  w.convex = std::make_unique<PerPairConvexCreateFunc>(w.convex_depth.get(), &w.collider_infos,
+  w.convex = std::make_unique<PerPairConvexCreateFunc>(w.convex_depth.get(), w.pair_coefficients.get(),
                                                        settings.convex_multipoint_iterations,
                                                        settings.convex_multipoint_min_points, soft_iterations);
   const int convex_types[] = {SPHERE_SHAPE_PROXYTYPE, CYLINDER_SHAPE_PROXYTYPE, CONVEX_HULL_SHAPE_PROXYTYPE, BOX_SHAPE_PROXYTYPE};
@@ -265,8 +280,7 @@ World::World(const PhysicsSettings& settings, const MaterialTable& materials)
   w.solver = std::make_unique<btMultiBodyConstraintSolver>();
   w.world = std::make_unique<ContactMaterialWorld>(w.dispatcher.get(), w.broadphase.get(), w.solver.get(),
                                                    w.configuration.get());
-  w.world->materials = &w.materials;
-  w.world->infos = &w.collider_infos;
+  w.world->pairs = w.pair_coefficients.get();
   w.world->setGravity(toVector(settings.gravity_mps2));
   btContactSolverInfo& info = w.world->getSolverInfo();
   info.m_numIterations = settings.solver_iterations;
