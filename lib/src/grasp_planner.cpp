@@ -343,6 +343,75 @@ struct GeometricGraspPlanner::Impl {
     for (std::size_t i = 0; i < links.size(); ++i) d = std::min(d, linkDistance(i, poses[i], object_world));
     return d;
   }
+
+  // The kinematic closing of one candidate and the contacts it ends with.
+  struct Closing {
+    HandConfiguration q;
+    std::array<bool, 3> touches{false, false, false};
+    bool near_table = false;             // a finger link came within the margin of the table
+    std::vector<GraspContact> contacts;  // world frame; normals point into the object
+  };
+
+  // Closes each finger of the hand at `palm` from `open` until a link touches the object at
+  // `object_world`: the coupled closing (outer at the coupling ratio); when the inner link touches
+  // first, the outer link goes on alone (the BH8-280's breakaway). A link that would come within
+  // `table_margin_m` of the table stops the closing with near_table set. The contacts are every
+  // hand link within `tol` of the object.
+  Closing closeFingers(const btTransform& palm, const HandConfiguration& open, const btTransform& object_world, const btVector3& surface_point,
+                       const btVector3& up, double table_margin_m, double tol) const {
+    Closing c;
+    HandConfiguration& q = c.q;
+    q = open;
+    std::vector<btTransform> poses;
+    for (std::size_t f = 0; f < 3 && !c.near_table; ++f) {
+      const std::size_t in = static_cast<std::size_t>(inner_link[f]), out = static_cast<std::size_t>(outer_link[f]);
+      for (int phase = 0; phase < 2 && !c.touches[f] && !c.near_table; ++phase) {
+        for (int iter = 0; iter < 400; ++iter) {
+          poses = linkPoses(palm, q);
+          if (std::min(linkClearance(in, poses[in], surface_point, up), linkClearance(out, poses[out], surface_point, up)) < table_margin_m) {
+            c.near_table = true;
+            break;
+          }
+          const double d_out = linkDistance(out, poses[out], object_world);
+          const double d_in = phase == 0 ? linkDistance(in, poses[in], object_world) : std::numeric_limits<double>::infinity();
+          if (d_out <= tol) {
+            c.touches[f] = true;
+            break;
+          }
+          if (d_in <= tol) break;  // the inner link is stopped: the outer link goes on alone
+          const double d = std::min(d_in, d_out);
+          // A finger point moves at most reach * (1 + coupling) per radian of inner joint.
+          const double step = std::max(d - 0.5 * tol, 0.5 * tol) / (finger_reach[f] * (phase == 0 ? 1.0 + coupling[f] : 1.0));
+          if (phase == 0) {
+            if (q.inner_rad[f] >= inner_upper[f]) break;
+            q.inner_rad[f] = std::min(inner_upper[f], q.inner_rad[f] + step);
+            q.outer_rad[f] = std::min(outer_upper[f], q.inner_rad[f] * coupling[f]);
+          } else {
+            if (q.outer_rad[f] >= outer_upper[f]) break;
+            q.outer_rad[f] = std::min(outer_upper[f], q.outer_rad[f] + step);
+          }
+        }
+        if (phase == 0 && !c.touches[f] && !c.near_table) {
+          // Phase 2 only when the inner link touches.
+          poses = linkPoses(palm, q);
+          if (linkDistance(in, poses[in], object_world) > tol) break;
+          c.touches[f] = true;  // the inner link is on the object; the outer closes further below
+        }
+      }
+    }
+    if (c.near_table) return c;
+    poses = linkPoses(palm, q);
+    const Vec3d com_world = toEigen(object_world * com_in_root);
+    for (std::size_t l = 0; l < links.size(); ++l) {
+      Vec3d on_hand, on_object;
+      const double d = linkDistance(l, poses[l], object_world, &on_hand, &on_object);
+      if (d > tol) continue;
+      Vec3d n = on_object - on_hand;
+      if (n.norm() < 1e-7) n = com_world - on_object;
+      c.contacts.push_back(GraspContact{on_object, n.normalized()});
+    }
+    return c;
+  }
 };
 
 GeometricGraspPlanner::GeometricGraspPlanner(const RobotModel& robot, const RobotModel& object, const RigNames& names)
@@ -501,64 +570,17 @@ GraspPlanResult GeometricGraspPlanner::plan(const btTransform& object_world, con
       ++result.hits_object;
       continue;
     }
-    // 3. Close each finger until a link touches the object: the coupled closing (outer at the
-    // coupling ratio); when the inner link touches first, the outer link goes on alone (the
-    // BH8-280's breakaway). A link that would come within the margin of the table rejects the
-    // candidate.
-    HandConfiguration q = open;
-    std::array<bool, 3> touches{false, false, false};
-    bool near_table = false;
-    for (std::size_t f = 0; f < 3 && !near_table; ++f) {
-      const std::size_t in = static_cast<std::size_t>(I.inner_link[f]), out = static_cast<std::size_t>(I.outer_link[f]);
-      for (int phase = 0; phase < 2 && !touches[f] && !near_table; ++phase) {
-        for (int iter = 0; iter < 400; ++iter) {
-          poses = I.linkPoses(palm, q);
-          if (std::min(I.linkClearance(in, poses[in], surface_point, up), I.linkClearance(out, poses[out], surface_point, up)) < P.table_margin_m) {
-            near_table = true;
-            break;
-          }
-          const double d_out = I.linkDistance(out, poses[out], object_world);
-          const double d_in = phase == 0 ? I.linkDistance(in, poses[in], object_world) : std::numeric_limits<double>::infinity();
-          if (d_out <= tol) {
-            touches[f] = true;
-            break;
-          }
-          if (d_in <= tol) break;  // the inner link is stopped: the outer link goes on alone
-          const double d = std::min(d_in, d_out);
-          // A finger point moves at most reach * (1 + coupling) per radian of inner joint.
-          const double step = std::max(d - 0.5 * tol, 0.5 * tol) / (I.finger_reach[f] * (phase == 0 ? 1.0 + I.coupling[f] : 1.0));
-          if (phase == 0) {
-            if (q.inner_rad[f] >= I.inner_upper[f]) break;
-            q.inner_rad[f] = std::min(I.inner_upper[f], q.inner_rad[f] + step);
-            q.outer_rad[f] = std::min(I.outer_upper[f], q.inner_rad[f] * I.coupling[f]);
-          } else {
-            if (q.outer_rad[f] >= I.outer_upper[f]) break;
-            q.outer_rad[f] = std::min(I.outer_upper[f], q.outer_rad[f] + step);
-          }
-        }
-        if (phase == 0 && !touches[f] && !near_table) {
-          // Phase 2 only when the inner link touches.
-          poses = I.linkPoses(palm, q);
-          if (I.linkDistance(in, poses[in], object_world) > tol) break;
-          touches[f] = true;  // the inner link is on the object; the outer closes further below
-        }
-      }
-    }
-    if (near_table) {
+    // 3. Close each finger until a link touches the object (a link that would come within the
+    // margin of the table rejects the candidate); 4. the contacts it ends with.
+    const Impl::Closing closing = I.closeFingers(palm, open, object_world, surface_point, up, P.table_margin_m, tol);
+    if (closing.near_table) {
       ++result.near_table;
       continue;
     }
-    // 4. Contacts: every hand link within the tolerance of the object.
+    const HandConfiguration& q = closing.q;
+    const std::array<bool, 3>& touches = closing.touches;
+    const std::vector<GraspContact>& contacts = closing.contacts;
     poses = I.linkPoses(palm, q);
-    std::vector<GraspContact> contacts;
-    for (std::size_t l = 0; l < I.links.size(); ++l) {
-      Vec3d on_hand, on_object;
-      const double d = I.linkDistance(l, poses[l], object_world, &on_hand, &on_object);
-      if (d > tol) continue;
-      Vec3d n = on_object - on_hand;
-      if (n.norm() < 1e-7) n = toEigen(com_world) - on_object;
-      contacts.push_back(GraspContact{on_object, n.normalized()});
-    }
     const WrenchSpaceQuality measured =
         contacts.size() >= 2 ? wrenchSpaceQuality(contactWrenches(contacts, toEigen(com_world), wrench), lift_direction) : WrenchSpaceQuality{};
     const double quality = measured.epsilon;
