@@ -272,8 +272,7 @@ steps = [
 
 // At zero error the baseline plans every trial and closes its fingers on the object; returns in
 // how many of four seeded trials the object was lifted clear of the table (lift only, no
-// release): today the Maglite 4 of 4, the hammer none; in the studies see README, "Compliant
-// versus geometric".
+// release); in the studies see README, "Compliant versus geometric".
 int baselineLifts(const std::string& object) {
   const PluginRegistry registry({GRASPLAB_BUILT_PLUGIN_DIR});
   const CompiledStudy study = compileStudy(baselineStudy(object, ""), registry);
@@ -306,14 +305,15 @@ TEST(GeometricBaseline, PlansEveryTrialAndLiftsTheMagliteAtZeroError) {
   EXPECT_GE(lifts, 2) << "the baseline lifted the Maglite in fewer than 2 of the 4 seeded zero-error trials";
 }
 
-// The hammer: planned and closed on in every trial, but not lifted. Its centre of mass rises 13 cm
-// while the handle's far end stays on the table (the hammer pivots about 29 deg in the grasp);
-// before its table-contact check (2026-12-16, night) the judge counted that as a lift (3 of 4
-// here; 29 of 30 "lifted and carried" in the comparison's zero-error cell). Issue 6's bar (80% at
-// zero error) is not met; README, "Compliant versus geometric".
-TEST(GeometricBaseline, PlansEveryTrialAndClosesOnTheHammerAtZeroError) {
+// The hammer: since the planner searches every roll and spread (geometric_grasp 1.4.0) its plan
+// holds the head's handle-side face with one finger, the handle with another and the head's face
+// end with the thumb, and the hammer leaves the table whole. With the old ranges (roll within 0.5
+// rad of the handle, spread up to 0.6 rad) it pivoted about the grip with the handle's end on the
+// table in every trial (plugins/geometric_grasp/README.md).
+TEST(GeometricBaseline, PlansEveryTrialAndLiftsTheHammerAtZeroError) {
   const int lifts = baselineLifts("hammer");
   RecordProperty("successes_of_4", lifts);
+  EXPECT_GE(lifts, 2) << "the baseline lifted the hammer in fewer than 2 of the 4 seeded zero-error trials";
 }
 
 // Perceived 1 cm inside the table (a table-height error): the plan fails, the trial is plan_failed.

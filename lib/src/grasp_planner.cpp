@@ -55,6 +55,10 @@ struct Piece {
   std::vector<btVector3> points;  // ConvexHull (shrunk by margin)
   double margin = 0.0;         // surface lies this far outside the stored geometry (hulls)
   std::shared_ptr<fcl::CollisionGeometryd> geometry;
+  // A sphere (piece frame) holding the whole piece with its margin: the distance between two
+  // pieces is at least the distance between their spheres.
+  btVector3 bound_centre{0, 0, 0};
+  double bound_radius = 0.0;
 };
 
 std::vector<Piece> piecesOf(const Link& link) {
@@ -105,6 +109,19 @@ std::vector<Piece> piecesOf(const Link& link) {
         break;
       }
     }
+    switch (p.kind) {
+      case ShapeKind::Box: p.bound_radius = p.half.length(); break;
+      case ShapeKind::Cylinder: p.bound_radius = std::hypot(p.radius, p.half_length); break;
+      case ShapeKind::Sphere: p.bound_radius = p.radius; break;
+      case ShapeKind::ConvexHull: {
+        btVector3 low = p.points.front(), high = p.points.front();
+        for (const btVector3& v : p.points) low.setMin(v), high.setMax(v);
+        p.bound_centre = 0.5 * (low + high);
+        for (const btVector3& v : p.points) p.bound_radius = std::max(p.bound_radius, (v - p.bound_centre).length());
+        break;
+      }
+    }
+    p.bound_radius += p.margin;
     out.push_back(std::move(p));
   }
   return out;
@@ -312,35 +329,64 @@ struct GeometricGraspPlanner::Impl {
   }
 
   // Distance (surface to surface, m) from a hand link to the object; nearest points in world.
+  // Pairs of pieces are tried nearest bounding spheres first, and a pair whose spheres are at
+  // least as far apart as the nearest pair so far (or `cutoff`) is skipped: it cannot be nearer,
+  // so the result is exact (infinity when every pair is at least `cutoff` away).
   double linkDistance(std::size_t link, const btTransform& pose, const btTransform& object_world, Vec3d* on_hand = nullptr,
-                      Vec3d* on_object = nullptr) const {
-    double best = std::numeric_limits<double>::infinity();
-    fcl::DistanceRequestd request(on_hand != nullptr);
+                      Vec3d* on_object = nullptr, double cutoff = std::numeric_limits<double>::infinity()) const {
+    struct Pair {
+      double bound;
+      const Piece* hand;
+      const Piece* object;
+      btTransform hand_world, object_world;
+    };
+    std::array<Pair, 16> fixed;
+    std::vector<Pair> more;
+    std::size_t count = 0;
     for (const Piece& hp : links[link].pieces) {
-      const fcl::Transform3d th = toFcl(pose * hp.in_link);
+      const btTransform hand_piece = pose * hp.in_link;
+      const btVector3 hand_centre = hand_piece * hp.bound_centre;
       for (const ObjectLink& ol : object_links)
         for (const Piece& op : ol.pieces) {
-          const fcl::Transform3d to = toFcl(object_world * ol.in_root * op.in_link);
-          fcl::DistanceResultd result;
-          const double raw = fcl::distance(hp.geometry.get(), th, op.geometry.get(), to, request, result);
-          const double d = raw - hp.margin - op.margin;
-          if (d < best) {
-            best = d;
-            if (on_hand) {
-              Vec3d a = result.nearest_points[0], b = result.nearest_points[1];
-              const Vec3d dir = (b - a).norm() > 1e-12 ? Vec3d((b - a).normalized()) : Vec3d::Zero();
-              *on_hand = a + dir * hp.margin;
-              *on_object = b - dir * op.margin;
-            }
-          }
+          const btTransform object_piece = object_world * ol.in_root * op.in_link;
+          const double bound = (object_piece * op.bound_centre - hand_centre).length() - hp.bound_radius - op.bound_radius;
+          const Pair pair{bound, &hp, &op, hand_piece, object_piece};
+          if (count < fixed.size()) fixed[count] = pair;
+          else more.push_back(pair);
+          ++count;
         }
+    }
+    Pair* first = fixed.data();
+    if (!more.empty()) {
+      more.insert(more.begin(), fixed.begin(), fixed.end());
+      first = more.data();
+    }
+    std::sort(first, first + count, [](const Pair& a, const Pair& b) { return a.bound < b.bound; });
+    double best = std::numeric_limits<double>::infinity();
+    fcl::DistanceRequestd request(on_hand != nullptr);
+    for (std::size_t k = 0; k < count; ++k) {
+      const Pair& pair = first[k];
+      if (pair.bound >= std::min(best, cutoff)) break;  // sorted: no later pair can be nearer
+      fcl::DistanceResultd result;
+      const double raw = fcl::distance(pair.hand->geometry.get(), toFcl(pair.hand_world), pair.object->geometry.get(), toFcl(pair.object_world),
+                                       request, result);
+      const double d = raw - pair.hand->margin - pair.object->margin;
+      if (d < best) {
+        best = d;
+        if (on_hand) {
+          Vec3d a = result.nearest_points[0], b = result.nearest_points[1];
+          const Vec3d dir = (b - a).norm() > 1e-12 ? Vec3d((b - a).normalized()) : Vec3d::Zero();
+          *on_hand = a + dir * pair.hand->margin;
+          *on_object = b - dir * pair.object->margin;
+        }
+      }
     }
     return best;
   }
 
   double handDistance(const std::vector<btTransform>& poses, const btTransform& object_world) const {
     double d = std::numeric_limits<double>::infinity();
-    for (std::size_t i = 0; i < links.size(); ++i) d = std::min(d, linkDistance(i, poses[i], object_world));
+    for (std::size_t i = 0; i < links.size(); ++i) d = std::min(d, linkDistance(i, poses[i], object_world, nullptr, nullptr, d));
     return d;
   }
 

@@ -26,17 +26,17 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
     using grasplab::plugin::real;
     grasplab::plugin::PrimitiveInfo i;
     i.name = "geometric_grasp";
-    i.version = "1.3.0";
+    i.version = "1.4.0";
     i.description = "Geometric planner baseline: plan a force-closure grasp clear of the table, execute it with position control";
     i.parameters = {
         // The planner (defaults equal GraspPlannerParams{}; a test checks that they stay equal).
-        integer("samples", 600, 1, 100000, "", "candidate hand poses the planner tries"),
+        integer("samples", 6000, 1, 100000, "", "candidate hand poses the planner tries"),
         real("table_margin_m", 0.005, -0.01, 0.1, "m", "every hand link keeps this clearance from the perceived table"),
         real("friction", 1.0, 0.05, 3.0, "", "Coulomb mu assumed by the epsilon quality (rubber pads on wood and plastic)"),
         real("min_quality", 0.01, 0.0, 1.0, "", "candidates with Ferrari-Canny epsilon at or below this are rejected"),
         real("max_tilt_rad", 0.4, 0.0, 1.5, "rad", "approach within this angle of straight down the table normal"),
-        real("max_roll_rad", 0.5, 0.0, 3.1415926535897931, "rad", "palm x within +-this of the object's x axis"),
-        real("max_spread_rad", 0.6, 0.0, 3.1415926535897931, "rad", "spread sampled in [0, this]"),
+        real("max_roll_rad", 3.1415926535897931, 0.0, 3.1415926535897931, "rad", "palm x within +-this of the object's x axis (default: any roll)"),
+        real("max_spread_rad", 3.1415926535897931, 0.0, 3.1415926535897931, "rad", "spread sampled in [0, this] (default: the whole range)"),
         real("axial_range_m", 0.03, 0.0, 0.5, "m", "grasp centre within +-this along the object's x from its grasp site"),
         real("standoff_max_m", 0.02, 0.0, 0.2, "m", "back-off after approaching until contact, sampled in [0, this]"),
         real("open_inner_min_rad", 0.6, 0.0, 2.4, "rad", "open hand's inner-joint angle on the approach, sampled from this"),
@@ -58,7 +58,7 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
         grasplab::plugin::boolean("synchronized_closing", true,
                                   "close along one joint-space trajectory so that every finger reaches its planned contact at the same time (false: each at the same speed)"),
         real("closing_speed_radps", 0.75, 0.05, 5.0, "rad/s", "inner-joint speed of the finger with the farthest to go, with synchronized_closing"),
-        real("strain_threshold_counts", 400, 1, 4000, "counts", "a finger stops where |S - S_ref| exceeds this (S_ref: before closing)"),
+        real("strain_threshold_counts", 250, 1, 4000, "counts", "a finger stops where |S - S_ref| exceeds this (S_ref: before closing; its fingers never drag on the table, so lower than compliant_grasp's 400)"),
         real("closing_torque_nm", 0.45, 0.05, 1.5, "N m",
              "inner-joint torque ceiling while a finger closes toward its contact (as compliant_grasp: below the 0.6 N m TorqueSwitch breakaway)"),
         real("grasp_torque_nm", 0.7, 0.05, 1.5, "N m", "inner-joint torque ceiling of the squeeze (as compliant_grasp; 0.5 and 0.58, below the 0.6 N m breakaway, let every test grasp slip)"),
@@ -262,7 +262,7 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
   double phase_start_ = 0.0;
   grasplab::plugin::PoseServo servo_;
   double move_speed_ = 0.08, approach_speed_ = 0.03;
-  double move_timeout_ = 8.0, overshoot_ = 0.3, close_step_ = 0.03, threshold_ = 400, torque_ = 0.7, squeeze_ = 0.45, timeout_ = 40.0;
+  double move_timeout_ = 8.0, overshoot_ = 0.3, close_step_ = 0.03, threshold_ = 250, torque_ = 0.7, squeeze_ = 0.45, timeout_ = 40.0;
   double closing_torque_ = 0.45, squeeze_time_ = 0.3, squeeze_start_ = 0.0;
   bool stop_when_blocked_ = false, squeeze_together_ = false, squeezing_ = false, synchronized_ = true;
   double closing_speed_ = 0.75, closing_duration_ = 0.0;

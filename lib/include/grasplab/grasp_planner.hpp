@@ -7,7 +7,8 @@
 // It plans on models and perceived poses only: the hand's links and joints from its URDF model,
 // the object's convex collision pieces (the hulls of its meshes) from its URDF model, and a
 // perceived table plane. Queries between the hand and the object use FCL (GJK distance between
-// convex shapes); the table is a plane, so clearances to it are computed exactly from each
+// convex shapes, pairs whose bounding spheres are too far apart to be the nearest skipped, which
+// leaves every result exact); the table is a plane, so clearances to it are computed exactly from each
 // shape's lowest point. Sampling is a deterministic low-discrepancy (Halton) sequence, so a plan
 // depends only on its inputs, never on a random stream or a thread.
 //
@@ -30,14 +31,14 @@
 namespace grasplab {
 
 struct GraspPlannerParams {
-  int samples = 600;                 // candidate hand poses tried
+  int samples = 6000;                // candidate hand poses tried
   double table_margin_m = 0.005;     // every hand link keeps at least this clearance from the table, m
   double friction = 1.0;             // Coulomb mu assumed by the quality measure (the rubber finger pads
                                      // on wood and plastic, assets/materials.toml)
   double min_quality = 0.01;         // candidates with epsilon at or below this are rejected
   double max_tilt_rad = 0.4;         // approach within this angle of straight down the table normal, rad
-  double max_roll_rad = 0.5;         // palm x within +-this of the object's x (seen along the approach), rad
-  double max_spread_rad = 0.6;       // spread sampled in [0, this], rad
+  double max_roll_rad = 3.141592653589793;    // palm x within +-this of the object's x (seen along the approach), rad
+  double max_spread_rad = 3.141592653589793;  // spread sampled in [0, this], rad (the BH8-280's whole range)
   double axial_range_m = 0.03;       // grasp centre sampled within +-this along the object's x from its grasp site, m
   double standoff_max_m = 0.02;      // after approaching until contact, back off by a sampled [0, this], m
   double open_inner_min_rad = 0.6;   // inner-joint angle of the open hand on the approach, sampled
