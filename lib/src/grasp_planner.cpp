@@ -396,6 +396,7 @@ struct GeometricGraspPlanner::Impl {
     std::array<bool, 3> touches{false, false, false};
     bool near_table = false;             // a finger link came within the margin of the table
     std::vector<GraspContact> contacts;  // world frame; normals point into the object
+    std::vector<btTransform> poses;      // every hand link's world pose at q (unless near_table)
   };
 
   // Closes each finger of the hand at `palm` from `open` until a link touches the object at
@@ -408,7 +409,7 @@ struct GeometricGraspPlanner::Impl {
     Closing c;
     HandConfiguration& q = c.q;
     q = open;
-    std::vector<btTransform> poses;
+    std::vector<btTransform>& poses = c.poses;
     for (std::size_t f = 0; f < 3 && !c.near_table; ++f) {
       const std::size_t in = static_cast<std::size_t>(inner_link[f]), out = static_cast<std::size_t>(outer_link[f]);
       for (int phase = 0; phase < 2 && !c.touches[f] && !c.near_table; ++phase) {
@@ -595,7 +596,7 @@ GraspPlanResult GeometricGraspPlanner::plan(const btTransform& object_world, con
     }
     depth = std::max(depth, table_stop) + standoff;
     const btTransform palm = palmAt(depth);
-    std::vector<btTransform> poses = I.linkPoses(palm, open);
+    const std::vector<btTransform> poses = I.linkPoses(palm, open);
     const double clearance = I.handClearance(poses, surface_point, up);
     if (clearance < P.table_margin_m) {
       ++result.near_table;
@@ -626,7 +627,6 @@ GraspPlanResult GeometricGraspPlanner::plan(const btTransform& object_world, con
     const HandConfiguration& q = closing.q;
     const std::array<bool, 3>& touches = closing.touches;
     const std::vector<GraspContact>& contacts = closing.contacts;
-    poses = I.linkPoses(palm, q);
     const WrenchSpaceQuality measured =
         contacts.size() >= 2 ? wrenchSpaceQuality(contactWrenches(contacts, toEigen(com_world), wrench), lift_direction) : WrenchSpaceQuality{};
     const double quality = measured.epsilon;
@@ -648,7 +648,7 @@ GraspPlanResult GeometricGraspPlanner::plan(const btTransform& object_world, con
       g.finger_touches = touches;
       g.quality = quality;
       g.lift_capacity = measured.along_direction;
-      g.table_clearance_m = std::min(clearance, I.handClearance(poses, surface_point, up));
+      g.table_clearance_m = std::min(clearance, I.handClearance(closing.poses, surface_point, up));
       g.contacts = contacts;
       result.found = true;
     }
