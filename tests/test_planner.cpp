@@ -340,3 +340,57 @@ TEST(GeometricBaseline, ObjectPerceivedInsideTheTableIsPlanFailed) {
 
 }  // namespace
 }  // namespace grasplab
+
+namespace grasplab {
+namespace {
+
+// Why the envelop does not draw the pipe against the palm (issue 4; plugins/compliant_grasp/README.md,
+// "The envelop and the pipe"): the hand's geometry. The pinch stops the fingers on the pipe with
+// their inner joints at 1.34-1.37 rad (traced in EnvelopAndLift); the envelop's torque then breaks
+// every TorqueSwitch away, and a broken-away inner link holds until the finger opens to its stop.
+// With the inner links there, even the outer links curled to their limit hold the 30 mm pipe
+// with its axis more than 5 cm out along the palm normal; against the palm the fingers first
+// reach it with their inner joints past 2.2 rad, coupled.
+TEST(HandGeometry, InnerLinksWhereThePipePinchStopsThemCannotHoldItAgainstThePalm) {
+  auto robot = test::load("robots/wam7_bh280.urdf");
+  auto object = test::load("objects/pipe.urdf");
+  GeometricGraspPlanner planner(*robot, *object);
+  const btTransform palm = btTransform::getIdentity();
+  // The pipe centred under the palm, its axis along palm x (between fingers 1 and 2 and the thumb)
+  // at `d` m out along the palm normal.
+  const auto pipeAt = [](double d) { return btTransform(btQuaternion::getIdentity(), btVector3(0, 0, d)); };
+  const double radius = 0.015;
+  ASSERT_GT(planner.objectDistance(palm, HandConfiguration{}, pipeAt(radius + 0.001)), 0.0);
+  ASSERT_LE(planner.objectDistance(palm, HandConfiguration{}, pipeAt(radius - 0.001)), 0.0);
+
+  // Inner links at 1.35 rad, outer links at their 0.838 rad limit: the pipe moved out from the
+  // palm first meets the fingertips (resting on them, it is held there) at the floor.
+  HandConfiguration curled;
+  curled.inner_rad = {1.35, 1.35, 1.35};
+  curled.outer_rad = {0.8377, 0.8377, 0.8377};
+  double floor_m = 0.0;
+  for (double d = radius + 0.001; d < 0.15; d += 0.0005) {
+    if (planner.objectDistance(palm, curled, pipeAt(d)) <= 0.0) {
+      floor_m = d;
+      break;
+    }
+  }
+  EXPECT_GT(floor_m, 0.05) << "held by the curled outer links, the pipe's axis is " << floor_m * 1e3 << " mm from the palm";
+  std::printf("inner links at 1.35 rad, outer links curled to their limit: pipe axis %.1f mm from the palm\n", floor_m * 1e3);
+
+  // Coupled closing around the pipe against the palm: the first inner angle that touches it.
+  double touch_rad = 0.0;
+  for (double inner = 1.35; inner <= 2.44; inner += 0.01) {
+    const HandConfiguration q = planner.coupledConfiguration(0.0, {inner, inner, inner});
+    if (planner.objectDistance(palm, q, pipeAt(radius + 0.001)) < 0.001 - 1e-6) {
+      touch_rad = inner;
+      break;
+    }
+  }
+  EXPECT_GT(touch_rad, 2.2) << "the fingers reach the pipe against the palm at inner " << touch_rad << " rad";
+  EXPECT_LT(touch_rad, 2.4434) << "within the inner joint's range";
+  std::printf("coupled fingers first touch the pipe against the palm at inner %.2f rad\n", touch_rad);
+}
+
+}  // namespace
+}  // namespace grasplab

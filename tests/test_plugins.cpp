@@ -89,6 +89,8 @@ TEST(BrokenPlugins, AThrowingUpdateIsAPluginErrorNotACrash) {
   const PrimitiveOutcome o = runBroken("broken_throws_in_update", 1.0);
   EXPECT_EQ(o.outcome, "plugin_error");
   EXPECT_NE(o.reason.find("deliberate failure"), std::string::npos) << o.reason;
+  // A reason of about 230 characters arrives whole (ABI 5; ABI 4 cut it at 63).
+  EXPECT_NE(o.reason.find("end of reason"), std::string::npos) << o.reason;
 }
 
 TEST(BrokenPlugins, ANanCommandIsAPluginError) {

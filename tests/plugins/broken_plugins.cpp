@@ -22,7 +22,9 @@ class Faulty final : public grasplab::plugin::Primitive {
   void start(const grasplab::plugin::SensorFrame&) override {}
   grasplab::plugin::Status update(const grasplab::plugin::SensorFrame& frame, double, grasplab::plugin::Command& command) override {
 #if BROKEN_KIND == 3
-    if (frame.time() >= 0.01) throw std::runtime_error("deliberate failure in update");
+    if (frame.time() >= 0.01) throw std::runtime_error(
+        "deliberate failure in update, with a reason as long as a planner's: no valid grasp of 6000 candidates "
+        "(1742 near table, 2210 without force closure, 1301 below quality, 747 colliding on approach); end of reason");
 #elif BROKEN_KIND == 4
     command.handTwist(grasplab::plugin::Vec3(0, 0, std::numeric_limits<double>::quiet_NaN()), grasplab::plugin::Vec3::Zero());
     return grasplab::plugin::Status::running();

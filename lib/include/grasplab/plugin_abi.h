@@ -16,11 +16,12 @@
 extern "C" {
 #endif
 
-#define GRASPLAB_PLUGIN_ABI_VERSION 4u   /* 2: host services (the grasp planner) in the frame; 3: lift-capacity ranking; 4: finger motor positions */
+#define GRASPLAB_PLUGIN_ABI_VERSION 5u   /* 2: host services (the grasp planner) in the frame; 3: lift-capacity ranking; 4: finger motor positions; 5: 256-character status reason */
 #define GRASPLAB_FINGERS 3
 #define GRASPLAB_MAX_ARM_JOINTS 8
 #define GRASPLAB_MAX_METRICS 16
-#define GRASPLAB_TEXT 64
+#define GRASPLAB_TEXT 64          /* metric names (NUL terminated) */
+#define GRASPLAB_REASON_TEXT 256  /* a status reason: failure class, then what happened (NUL terminated) */
 
 /* Sensor channels a plugin may need (bit mask). */
 enum grasplab_sensor_channel {
@@ -150,7 +151,7 @@ typedef struct grasplab_metric {
 typedef struct grasplab_status {
   uint32_t struct_size;
   int32_t code;                                 /* grasplab_status_code */
-  char reason[GRASPLAB_TEXT];                   /* failure class or error text */
+  char reason[GRASPLAB_REASON_TEXT];            /* failure class or error text */
   uint32_t metric_count;                        /* figures the primitive reports (touch times, ...) */
   grasplab_metric metrics[GRASPLAB_MAX_METRICS];
 } grasplab_status;
