@@ -26,7 +26,7 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
     using grasplab::plugin::real;
     grasplab::plugin::PrimitiveInfo i;
     i.name = "geometric_grasp";
-    i.version = "1.4.0";
+    i.version = "1.5.0";
     i.description = "Geometric planner baseline: plan a force-closure grasp clear of the table, execute it with position control";
     i.parameters = {
         // The planner (defaults equal GraspPlannerParams{}; a test checks that they stay equal).
@@ -37,7 +37,7 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
         real("max_tilt_rad", 0.4, 0.0, 1.5, "rad", "approach within this angle of straight down the table normal"),
         real("max_roll_rad", 3.1415926535897931, 0.0, 3.1415926535897931, "rad", "palm x within +-this of the object's x axis (default: any roll)"),
         real("max_spread_rad", 3.1415926535897931, 0.0, 3.1415926535897931, "rad", "spread sampled in [0, this] (default: the whole range)"),
-        real("axial_range_m", 0.03, 0.0, 0.5, "m", "grasp centre within +-this along the object's x from its grasp site"),
+        real("axial_range_m", 0.06, 0.0, 0.5, "m", "grasp centre within +-this along the object's x from its grasp site"),
         real("standoff_max_m", 0.02, 0.0, 0.2, "m", "back-off after approaching until contact, sampled in [0, this]"),
         real("open_inner_min_rad", 0.6, 0.0, 2.4, "rad", "open hand's inner-joint angle on the approach, sampled from this"),
         real("open_inner_max_rad", 1.4, 0.0, 2.4, "rad", "... to this"),

@@ -39,7 +39,8 @@ struct GraspPlannerParams {
   double max_tilt_rad = 0.4;         // approach within this angle of straight down the table normal, rad
   double max_roll_rad = 3.141592653589793;    // palm x within +-this of the object's x (seen along the approach), rad
   double max_spread_rad = 3.141592653589793;  // spread sampled in [0, this], rad (the BH8-280's whole range)
-  double axial_range_m = 0.03;       // grasp centre sampled within +-this along the object's x from its grasp site, m
+  double axial_range_m = 0.06;       // grasp centre sampled within +-this along the object's x from its grasp site, m
+                                     // (0.06: the best of five ranges measured, plugins/geometric_grasp/README.md)
   double standoff_max_m = 0.02;      // after approaching until contact, back off by a sampled [0, this], m
   double open_inner_min_rad = 0.6;   // inner-joint angle of the open hand on the approach, sampled
   double open_inner_max_rad = 1.4;   //   in [min, max] (0: flat hand; about 1.0: fingertips farthest along the palm normal), rad
