@@ -378,7 +378,8 @@ TEST(HandGeometry, InnerLinksWhereThePipePinchStopsThemCannotHoldItAgainstThePal
   EXPECT_GT(floor_m, 0.05) << "held by the curled outer links, the pipe's axis is " << floor_m * 1e3 << " mm from the palm";
   std::printf("inner links at 1.35 rad, outer links curled to their limit: pipe axis %.1f mm from the palm\n", floor_m * 1e3);
 
-  // Coupled closing around the pipe against the palm: the first inner angle that touches it.
+  // Coupled closing around the pipe against the palm: the first inner angle at which a finger comes
+  // nearer to it than the palm's 1 mm.
   double touch_rad = 0.0;
   for (double inner = 1.35; inner <= 2.44; inner += 0.01) {
     const HandConfiguration q = planner.coupledConfiguration(0.0, {inner, inner, inner});
