@@ -58,7 +58,7 @@ typedef struct grasplab_grasp_request {
 typedef struct grasplab_grasp_plan {
   uint32_t struct_size;
   int32_t found;                    /* 1: a grasp; 0: none (reason says why) */
-  char reason[256];
+  char reason[GRASPLAB_REASON_TEXT];
   double palm_position_m[3];        /* planned palm frame in world (the frame of palm_position_m) */
   double palm_orientation_xyzw[4];  /* its z axis is the approach direction */
   double spread_rad;
