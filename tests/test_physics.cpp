@@ -253,6 +253,138 @@ TEST(JointLimits, ATorqueAgainstALimitIsHeldThere) {
   EXPECT_NEAR(link1.getOrigin().z(), 0.346, 1e-9);
 }
 
+// URDF <dynamics>: a 0.2 kg pendulum, centre of mass 0.1 m out along x from a revolute joint
+// about y (or a slider along z), on a fixed base.
+// Neither link has collision geometry unless `with_collision` (the sphere at the arm's centre of
+// mass): both must behave the same.
+std::string jointDynamicsUrdf(const std::string& joint_type, double damping, double friction, bool with_collision = false,
+                              double limit = 10.0) {
+  const std::string axis = joint_type == "prismatic" ? "0 0 1" : "0 1 0";
+  const std::string collision =
+      with_collision ? R"(<collision><origin xyz="0.1 0 0"/><geometry><sphere radius="0.01"/></geometry></collision>)" : "";
+  return R"(<robot name="pendulum"><link name="base"/>
+    <link name="arm"><inertial><origin xyz="0.1 0 0"/><mass value="0.2"/>
+      <inertia ixx="1e-4" ixy="0" ixz="0" iyy="1e-4" iyz="0" izz="1e-4"/></inertial>)" + collision + R"(</link>
+    <joint name="j" type=")" + joint_type + R"("><parent link="base"/><child link="arm"/><axis xyz=")" + axis +
+         R"("/><limit lower=")" + std::to_string(-limit) + R"(" upper=")" + std::to_string(limit) +
+         R"(" effort="10" velocity="100"/>
+      <dynamics damping=")" + std::to_string(damping) + R"(" friction=")" + std::to_string(friction) +
+         R"("/></joint></robot>)";
+}
+
+struct JointDynamicsScene {
+  std::unique_ptr<World> world;
+  Body* body = nullptr;
+  int joint = -1;
+  int link = -1;  // Bullet link
+};
+
+JointDynamicsScene jointDynamicsScene(const std::string& type, double damping, double friction, bool gravity,
+                                      bool with_collision = false, double limit = 10.0) {
+  JointDynamicsScene s;
+  PhysicsSettings settings;
+  if (!gravity) settings.gravity_mps2 = {0, 0, 0};
+  s.world = std::make_unique<World>(settings, test::options().materials);
+  auto model = loadUrdfString(jointDynamicsUrdf(type, damping, friction, with_collision, limit), "pendulum.urdf", ".",
+                              test::options());
+  s.body = &s.world->addBody(model, btTransform::getIdentity(), BodyOptions{"pendulum", true, false});
+  s.joint = model->findJoint("j");
+  s.link = Body::bulletLink(model->joints[static_cast<std::size_t>(s.joint)].child_link);
+  return s;
+}
+
+TEST(JointDynamics, TheUrdfValuesReachTheModel) {
+  auto model = loadUrdfString(jointDynamicsUrdf("revolute", 0.03, 0.02), "pendulum.urdf", ".", test::options());
+  const Joint& j = model->joints[static_cast<std::size_t>(model->findJoint("j"))];
+  EXPECT_DOUBLE_EQ(j.damping, 0.03);
+  EXPECT_DOUBLE_EQ(j.friction, 0.02);
+}
+
+// Coulomb friction: gravity's 0.196 N m on the horizontal pendulum is held by 0.25 N m of joint
+// friction and not by 0.15 N m, with and without collision geometry on the links.
+TEST(JointDynamics, FrictionHoldsATorqueBelowItAndYieldsToOneAbove) {
+  const double gravity_torque = 0.2 * 9.81 * 0.1;
+  for (bool with_collision : {false, true})
+    for (double friction : {0.25, 0.15}) {
+      JointDynamicsScene s = jointDynamicsScene("revolute", 0.0, friction, true, with_collision);
+      s.world->step(1000);
+      const double fall = std::fabs(s.body->jointPosition(s.joint));
+      if (friction > gravity_torque) EXPECT_LT(fall, 1e-3) << "friction " << friction << " N m let it turn";
+      else EXPECT_GT(fall, 0.5) << "friction " << friction << " N m held it";
+    }
+}
+
+// Bullet solves joint constraints only in the simulation island of a collider; a link without
+// collision geometry (the pendulum here) still keeps its joint limit.
+TEST(JointLimits, ALinkWithoutCollisionGeometryKeepsItsLimit) {
+  for (bool with_collision : {false, true}) {
+    JointDynamicsScene s = jointDynamicsScene("revolute", 0.0, 0.0, true, with_collision, 0.1);
+    s.world->step(1000);
+    EXPECT_NEAR(std::fabs(s.body->jointPosition(s.joint)), 0.1, 0.005) << "collision geometry " << with_collision;
+  }
+}
+
+// The same on a slider along z: 0.2 kg weighs 1.96 N; 2.5 N of friction holds it, 1.5 N does not.
+TEST(JointDynamics, PrismaticFrictionHoldsItsLoadBelowTheFrictionForce) {
+  for (double friction : {2.5, 1.5}) {
+    JointDynamicsScene s = jointDynamicsScene("prismatic", 0.0, friction, true);
+    s.world->step(1000);
+    const double fall = std::fabs(s.body->jointPosition(s.joint));
+    if (friction > 0.2 * 9.81) EXPECT_LT(fall, 1e-4) << "friction " << friction << " N let it slide";
+    else EXPECT_GT(fall, 0.1) << "friction " << friction << " N held it";
+  }
+}
+
+// Viscous damping: a constant 0.05 N m against 0.1 N m s/rad settles at 0.5 rad/s; a free swing
+// from 1 rad/s decays as exp(-d t / I), I = 0.2 * 0.1^2 + 1e-4 = 2.1e-3 kg m^2 about the joint.
+TEST(JointDynamics, DampingGivesTheTerminalVelocityAndTheExponentialDecay) {
+  {
+    JointDynamicsScene s = jointDynamicsScene("revolute", 0.1, 0.0, false);
+    for (int i = 0; i < 2000; ++i) {
+      s.body->multibody().addJointTorque(s.link, 0.05);
+      s.world->step();
+    }
+    EXPECT_NEAR(s.body->jointVelocity(s.joint), 0.5, 0.005);
+  }
+  {
+    const double damping = 0.01, inertia = 2.1e-3;
+    JointDynamicsScene s = jointDynamicsScene("revolute", damping, 0.0, false);
+    s.body->multibody().setJointVel(s.link, 1.0);
+    s.world->step(200);
+    EXPECT_NEAR(s.body->jointVelocity(s.joint), std::exp(-damping * 0.2 / inertia), 0.01);
+  }
+}
+
+// Damping far past what an explicit torque could integrate at this step (d dt / I = 4.8) brings
+// the joint to rest without overshoot or growth, and under a torque it creeps at tau / d.
+TEST(JointDynamics, DampingTooStiffForAnExplicitTorqueStaysStable) {
+  JointDynamicsScene s = jointDynamicsScene("revolute", 10.0, 0.0, false);
+  s.body->multibody().setJointVel(s.link, 1.0);
+  double previous = 1.0;
+  for (int i = 0; i < 100; ++i) {
+    s.world->step();
+    const double v = s.body->jointVelocity(s.joint);
+    ASSERT_TRUE(std::isfinite(v));
+    EXPECT_GE(v, -1e-9) << "overshoot at step " << i;
+    EXPECT_LE(v, previous + 1e-12) << "grew at step " << i;
+    previous = v;
+  }
+  EXPECT_LT(previous, 1e-6);
+  for (int i = 0; i < 500; ++i) {
+    s.body->multibody().addJointTorque(s.link, 0.5);
+    s.world->step();
+  }
+  EXPECT_NEAR(s.body->jointVelocity(s.joint), 0.05, 0.005);
+}
+
+// Models without <dynamics> get no resistance: the pendulum swings freely.
+TEST(JointDynamics, WithoutDynamicsTheJointIsFree) {
+  JointDynamicsScene s = jointDynamicsScene("revolute", 0.0, 0.0, false);
+  s.body->multibody().setJointVel(s.link, 1.0);
+  s.world->step(200);
+  EXPECT_NEAR(s.body->jointVelocity(s.joint), 1.0, 1e-9);
+}
+
 }  // namespace
 }  // namespace grasplab
 

@@ -328,8 +328,10 @@ void Loader::validateJoint(XmlJoint& joint) {
   }
   if (const XMLElement* dyn = e->FirstChildElement("dynamics")) {
     double x;
-    number(dyn, "damping", el + " <dynamics>", x, false);
-    number(dyn, "friction", el + " <dynamics>", x, false);
+    if (number(dyn, "damping", el + " <dynamics>", x, false) && x < 0)
+      problem(dyn, el + " <dynamics>", "damping must not be negative");
+    if (number(dyn, "friction", el + " <dynamics>", x, false) && x < 0)
+      problem(dyn, el + " <dynamics>", "friction must not be negative");
   }
   if (const XMLElement* mimic = e->FirstChildElement("mimic")) {
     double x;

@@ -10,6 +10,7 @@
 #include <BulletCollision/CollisionShapes/btCompoundShape.h>
 #include <BulletCollision/CollisionShapes/btConvexHullShape.h>
 #include <BulletCollision/CollisionShapes/btCylinderShape.h>
+#include <BulletCollision/CollisionShapes/btEmptyShape.h>
 #include <BulletCollision/CollisionShapes/btSphereShape.h>
 #include <BulletCollision/NarrowPhaseCollision/btGjkEpaPenetrationDepthSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBody.h>
@@ -17,9 +18,11 @@
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 #include <BulletDynamics/Featherstone/btMultiBodyGearConstraint.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointLimitConstraint.h>
+#include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
 #include <algorithm>
+#include <cmath>
 #include <map>
 #include <cstring>
 
@@ -44,6 +47,39 @@ class LinkCollider : public btMultiBodyLinkCollider {
 
  private:
   const std::vector<std::pair<int, int>>* disabled_;
+};
+
+// A joint's viscous damping (URDF <dynamics damping>) as an implicit constraint row: a velocity
+// target of zero softened so that the impulse it converges to is that of tau = -d qdot' at the
+// end of the step, lambda = -qdot_free / (a + 1 / (d dt)) with a the joint's velocity change per
+// unit impulse. Unlike an explicit torque it cannot overshoot or grow, whatever d and the link's
+// inertia (an explicit -d qdot is unstable once d dt a > 2).
+class JointDamper : public btMultiBodyJointMotor {
+ public:
+  JointDamper(btMultiBody* body, int link, double damping)
+      : btMultiBodyJointMotor(body, link, 0.0, BT_LARGE_FLOAT), damping_(damping) {}
+
+  void createConstraintRows(btMultiBodyConstraintArray& rows, btMultiBodyJacobianData& data,
+                            const btContactSolverInfo& info) override {
+    const int first = rows.size();
+    btMultiBodyJointMotor::createConstraintRows(rows, data, info);
+    const btScalar compliance = btScalar(1) / (damping_ * info.m_timeStep);  // rad/s per N m s
+    for (int r = first; r < rows.size(); ++r) {
+      btMultiBodySolverConstraint& c = rows[r];
+      if (!(c.m_jacDiagABInv > 0)) continue;
+      // The motor row holds rhs = (0 - qdot) / a and jacDiagABInv = 1 / a (relaxation 1).
+      const btScalar inverse_inertia = btScalar(1) / c.m_jacDiagABInv;
+      const btScalar velocity_error = c.m_rhs * inverse_inertia;
+      c.m_jacDiagABInv = btScalar(1) / (inverse_inertia + compliance);
+      c.m_rhs = velocity_error * c.m_jacDiagABInv;
+      c.m_cfm = compliance * c.m_jacDiagABInv;
+      c.m_lowerLimit = -BT_LARGE_FLOAT;
+      c.m_upperLimit = BT_LARGE_FLOAT;
+    }
+  }
+
+ private:
+  double damping_;  // N m s/rad (N s/m)
 };
 
 // Collider user data: which body and model link it belongs to and its contact coefficients.
@@ -197,6 +233,7 @@ struct World::Impl {
   std::vector<std::unique_ptr<btMultiBodyConstraint>> constraints;
   std::vector<ColliderInfo> collider_infos;
   MaterialTable materials;  // pair entries for contacts between the models' materials
+  std::unique_ptr<btEmptyShape> no_shape;  // the shape of colliders of links without geometry
 
   btCollisionShape* own(std::unique_ptr<btCollisionShape> s) {
     shapes.push_back(std::move(s));
@@ -383,8 +420,25 @@ Body& World::addBody(std::shared_ptr<const RobotModel> model_ptr, const btTransf
   for (int i = 0; i <= num_links; ++i) {
     const Link& link = model.links[static_cast<std::size_t>(i)];
     btCollisionShape* shape = w.linkShape(link);
-    if (!shape) continue;
     const int bl = Body::bulletLink(i);
+    if (!shape) {
+      // A link without collision geometry still gets a collider, one that collides with nothing:
+      // Bullet solves a joint's constraints (its limit, mimic coupling, motors, URDF dynamics)
+      // only inside the simulation island of a collider of its multibody, and skips them
+      // silently when there is none.
+      if (!w.no_shape) w.no_shape = std::make_unique<btEmptyShape>();
+      auto col = std::make_unique<LinkCollider>(raw, bl, &body->disabled_pairs_);
+      col->setCollisionShape(w.no_shape.get());
+      col->setUserIndex(-1);  // no ColliderInfo: never in a contact
+      const bool is_static = options.fixed_base && i == 0;
+      if (is_static) col->setCollisionFlags(col->getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
+      col->setWorldTransform(i == 0 ? raw->getBaseWorldTransform() : btTransform::getIdentity());
+      w.world->addCollisionObject(col.get(), 0, 0);  // no broadphase pairs
+      if (i == 0) raw->setBaseCollider(col.get());
+      else raw->getLink(bl).m_collider = col.get();
+      w.colliders.push_back(std::move(col));
+      continue;
+    }
     auto col = std::make_unique<LinkCollider>(raw, bl, &body->disabled_pairs_);
     col->setCollisionShape(shape);
     col->setFriction(link.contact.lateral_friction);
@@ -433,6 +487,20 @@ Body& World::addBody(std::shared_ptr<const RobotModel> model_ptr, const btTransf
       w.world->addMultiBodyConstraint(gear.get());
       body->mimic_constraints_[j] = gear.get();
       w.constraints.push_back(std::move(gear));
+    }
+    // URDF <dynamics>: Coulomb friction as a velocity motor toward rest whose torque is bounded
+    // by the friction (Bullet reads both values into btMultibodyLink and applies neither).
+    if (joint.movable() && joint.friction > 0.0) {
+      auto friction = std::make_unique<btMultiBodyJointMotor>(raw, bl, 0.0, joint.friction * settings_.time_step_s);
+      friction->finalizeMultiDof();
+      w.world->addMultiBodyConstraint(friction.get());
+      w.constraints.push_back(std::move(friction));
+    }
+    if (joint.movable() && joint.damping > 0.0) {
+      auto damper = std::make_unique<JointDamper>(raw, bl, joint.damping);
+      damper->finalizeMultiDof();
+      w.world->addMultiBodyConstraint(damper.get());
+      w.constraints.push_back(std::move(damper));
     }
   }
 

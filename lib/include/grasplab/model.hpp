@@ -72,8 +72,10 @@ struct Joint {
   double lower = 0.0, upper = 0.0;                 // rad or m
   double effort_limit = 0.0;                       // N m or N (0: not given)
   double velocity_limit = 0.0;                     // rad/s or m/s (0: not given)
-  double damping = 0.0;                            // N m s/rad, from <dynamics> (not yet applied)
-  double friction = 0.0;                           // N m, from <dynamics> (not yet applied)
+  // From <dynamics>, applied by the world as a resistance toward rest: viscous damping
+  // tau = -damping * qdot and Coulomb friction up to |tau| = friction (held still below it).
+  double damping = 0.0;                            // N m s/rad (N s/m prismatic), >= 0
+  double friction = 0.0;                           // N m (N prismatic), >= 0
   std::optional<Mimic> mimic;
   int source_line = 0;
   bool movable() const { return type != JointType::Fixed; }
