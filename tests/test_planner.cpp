@@ -75,6 +75,53 @@ TEST_P(PlannerOnObject, FindsAForceClosureGraspClearOfTheTable) {
 
 INSTANTIATE_TEST_SUITE_P(Objects, PlannerOnObject, ::testing::Values("maglite", "hammer", "screwdriver"));
 
+// The pose-error robustness pass (GraspPlannerParams::robust_candidates): with one candidate it
+// returns the nominal plan, scored; with zero perturbation every perturbed closing is the nominal
+// one, so the score is the nominal lift capacity; with 40 candidates it trades nominal lift for a
+// better score under perturbation and the plan still passes every check.
+TEST(Planner, RobustRankingScoresThePlanUnderPoseError) {
+  auto robot = test::load("robots/wam7_bh280.urdf");
+  auto object = test::load("objects/screwdriver.urdf");
+  GeometricGraspPlanner planner(*robot, *object);
+  const btTransform pose = restingAt(*object, -0.19, 0.0, 0.3);
+  GraspPlannerParams nominal;  // 6000 samples: with 2000 or 4000 the nominal best is also the robust best here
+  nominal.robust_candidates = 0;
+  const GraspPlanResult r0 = planner.plan(pose, kTablePoint, kUp, nominal);
+  ASSERT_TRUE(r0.found) << r0.reason;
+  EXPECT_EQ(r0.best.robust_score, 0.0);
+
+  GraspPlannerParams one = nominal;
+  one.robust_candidates = 1;
+  const GraspPlanResult r1 = planner.plan(pose, kTablePoint, kUp, one);
+  ASSERT_TRUE(r1.found);
+  EXPECT_EQ(r1.best.palm_world.getOrigin(), r0.best.palm_world.getOrigin());
+  EXPECT_EQ(r1.best.lift_capacity, r0.best.lift_capacity);
+  EXPECT_GT(r1.best.robust_score, 0.0);
+
+  GraspPlannerParams unperturbed = nominal;
+  unperturbed.robust_candidates = 40;
+  unperturbed.robust_offset_m = 0.0;
+  unperturbed.robust_yaw_rad = 0.0;
+  const GraspPlanResult ru = planner.plan(pose, kTablePoint, kUp, unperturbed);
+  ASSERT_TRUE(ru.found);
+  EXPECT_EQ(ru.best.palm_world.getOrigin(), r0.best.palm_world.getOrigin());
+  EXPECT_NEAR(ru.best.robust_score, r0.best.lift_capacity, 1e-9);
+
+  GraspPlannerParams robust = nominal;
+  robust.robust_candidates = 40;
+  const GraspPlanResult rk = planner.plan(pose, kTablePoint, kUp, robust);
+  ASSERT_TRUE(rk.found);
+  std::printf("screwdriver: nominal plan lift %.3f, robust score %.3f; robust plan lift %.3f, robust score %.3f\n",
+              r1.best.lift_capacity, r1.best.robust_score, rk.best.lift_capacity, rk.best.robust_score);
+  // Here the pass changes the plan (2026-12-18: nominal best lift 0.278, robust 0.191; the plan
+  // chosen lifts 0.267 nominally, 0.201 under the perturbations).
+  EXPECT_GT(rk.best.robust_score, r1.best.robust_score + 0.005);
+  EXPECT_LE(rk.best.lift_capacity, r0.best.lift_capacity);
+  EXPECT_GT(rk.best.quality, robust.min_quality);
+  EXPECT_GE(rk.best.table_clearance_m, robust.table_margin_m - 1e-9);
+  EXPECT_GT(planner.objectDistance(rk.best.palm_world, configurationOf(rk.best), pose), -1e-4);
+}
+
 // Objects thinner than about 1 cm lying flat: every force-closure grasp needs a finger within the
 // margin of the table, which a collision-avoiding planner refuses (the paper's Fig. 3 argument).
 TEST(Planner, ThinObjectsOnTheTableHaveNoGraspClearOfIt) {
@@ -223,7 +270,10 @@ TEST(GeometricGraspPlugin, DeclaresThePlannerDefaults) {
       {"open_inner_min_rad", p.open_inner_min_rad},
       {"open_inner_max_rad", p.open_inner_max_rad},
       {"approach_distance_m", p.approach_distance_m},
-      {"approach_clearance_m", p.approach_clearance_m}};
+      {"approach_clearance_m", p.approach_clearance_m},
+      {"robust_candidates", p.robust_candidates},
+      {"robust_offset_m", p.robust_offset_m},
+      {"robust_yaw_rad", p.robust_yaw_rad}};
   for (const auto& [name, value] : expected) {
     bool found = false;
     for (const PluginParameter& q : d.parameters)

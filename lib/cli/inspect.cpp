@@ -50,6 +50,7 @@ nlohmann::json toJson(const RobotModel& m) {
     if (j.movable()) o["axis"] = vec(j.axis);
     if (j.has_limits) o["lower"] = j.lower, o["upper"] = j.upper;
     if (j.movable()) o["effort_limit"] = j.effort_limit, o["velocity_limit"] = j.velocity_limit;
+    if (j.movable()) o["damping"] = j.damping, o["friction"] = j.friction;  // URDF <dynamics>, applied
     o["mimic"] = j.mimic ? nlohmann::json{{"joint", m.joints[static_cast<std::size_t>(j.mimic->leader_joint)].name},
                                           {"multiplier", j.mimic->multiplier},
                                           {"offset", j.mimic->offset}}
@@ -91,6 +92,8 @@ void printText(const RobotModel& m) {
     if (j.mimic)
       std::cout << ", mimics " << m.joints[static_cast<std::size_t>(j.mimic->leader_joint)].name << " x" << j.mimic->multiplier
                 << (j.mimic->offset != 0 ? " + offset" : "");
+    if (j.damping > 0) std::cout << ", damping " << j.damping;
+    if (j.friction > 0) std::cout << ", friction " << j.friction;
     std::cout << '\n';
   }
   if (!m.frames.empty()) {

@@ -529,6 +529,11 @@ GraspPlanResult GeometricGraspPlanner::plan(const btTransform& object_world, con
   wrench.torque_scale_m = I.object_radius;
   const double tol = P.contact_tolerance_m;
   double best_score = -1.0;
+  struct Ranked {
+    double score;
+    PlannedGrasp grasp;
+  };
+  std::vector<Ranked> ranked;  // every valid candidate, for the robustness pass
   // The task wrench: a pure force along the table normal (holding the object's weight).
   Eigen::VectorXd lift_direction = Eigen::VectorXd::Zero(6);
   lift_direction.head<3>() = toEigen(up);
@@ -637,20 +642,66 @@ GraspPlanResult GeometricGraspPlanner::plan(const btTransform& object_world, con
     ++result.valid;
     // Lift capacity first (rounded so that near-equal capacities fall to epsilon), or epsilon alone.
     const double score = P.rank_by_lift ? std::round(measured.along_direction * 100.0) + quality : quality;
-    if (score > best_score) {
+    PlannedGrasp g;
+    g.palm_world = palm;
+    g.spread_rad = spread;
+    g.open_inner_rad = opening;
+    g.inner_rad = q.inner_rad;
+    g.outer_rad = q.outer_rad;
+    g.finger_touches = touches;
+    g.quality = quality;
+    g.lift_capacity = measured.along_direction;
+    g.table_clearance_m = std::min(clearance, I.handClearance(closing.poses, surface_point, up));
+    g.contacts = contacts;
+    if (P.robust_candidates > 0) {
+      ranked.push_back(Ranked{score, std::move(g)});
+    } else if (score > best_score) {
       best_score = score;
-      PlannedGrasp& g = result.best;
-      g.palm_world = palm;
-      g.spread_rad = spread;
-      g.open_inner_rad = opening;
-      g.inner_rad = q.inner_rad;
-      g.outer_rad = q.outer_rad;
-      g.finger_touches = touches;
-      g.quality = quality;
-      g.lift_capacity = measured.along_direction;
-      g.table_clearance_m = std::min(clearance, I.handClearance(closing.poses, surface_point, up));
-      g.contacts = contacts;
+      result.best = std::move(g);
       result.found = true;
+    }
+  }
+  if (P.robust_candidates > 0 && !ranked.empty()) {
+    // Stable: equal scores keep the sampling order, as the single pass above does.
+    std::stable_sort(ranked.begin(), ranked.end(), [](const Ranked& a, const Ranked& b) { return a.score > b.score; });
+    if (ranked.size() > static_cast<std::size_t>(P.robust_candidates)) ranked.resize(static_cast<std::size_t>(P.robust_candidates));
+    // The perturbed object poses: shifted along the table's two axes, turned about its normal
+    // through the grasp site.
+    std::vector<btTransform> perturbed;
+    for (const btVector3& axis : {t1, t2})
+      for (double sign : {1.0, -1.0}) {
+        btTransform moved = object_world;
+        moved.getOrigin() += axis * (sign * P.robust_offset_m);
+        perturbed.push_back(moved);
+      }
+    for (double sign : {1.0, -1.0}) {
+      const btTransform turn(btQuaternion(up, sign * P.robust_yaw_rad), btVector3(0, 0, 0));
+      const btTransform about_site = btTransform(btMatrix3x3::getIdentity(), site_world.getOrigin()) * turn *
+                                     btTransform(btMatrix3x3::getIdentity(), -site_world.getOrigin());
+      perturbed.push_back(about_site * object_world);
+    }
+    double best_robust = -1.0;
+    for (Ranked& r : ranked) {
+      PlannedGrasp& g = r.grasp;
+      const HandConfiguration open = coupledConfiguration(g.spread_rad, {g.open_inner_rad, g.open_inner_rad, g.open_inner_rad});
+      const std::vector<btTransform> open_poses = I.linkPoses(g.palm_world, open);
+      double sum = P.rank_by_lift ? g.lift_capacity : g.quality;
+      for (const btTransform& pose : perturbed) {
+        if (I.handDistance(open_poses, pose) <= tol) continue;  // the open hand would push it
+        const Impl::Closing c = I.closeFingers(g.palm_world, open, pose, surface_point, up, P.table_margin_m, tol);
+        if (c.near_table || c.contacts.size() < 2) continue;
+        const WrenchSpaceQuality m = wrenchSpaceQuality(contactWrenches(c.contacts, toEigen(pose * I.com_in_root), wrench), lift_direction);
+        if (!(m.epsilon > P.min_quality)) continue;
+        sum += P.rank_by_lift ? m.along_direction : m.epsilon;
+      }
+      g.robust_score = sum / static_cast<double>(perturbed.size() + 1);
+      // Rounded as the nominal ranking is, so that near-equal robust scores fall to the nominal rank.
+      const double robust = std::round(g.robust_score * 100.0);
+      if (robust > best_robust) {
+        best_robust = robust;
+        result.best = g;
+        result.found = true;
+      }
     }
   }
   if (!result.found) {

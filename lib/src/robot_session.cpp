@@ -128,6 +128,9 @@ int planGraspEntry(void* context, const grasplab_grasp_request* request, graspla
     p.approach_distance_m = request->approach_distance_m;
     p.approach_clearance_m = request->approach_clearance_m;
     p.rank_by_lift = request->rank_by_lift != 0;
+    p.robust_candidates = static_cast<int>(std::min<uint32_t>(request->robust_candidates, 100000));
+    p.robust_offset_m = request->robust_offset_m;
+    p.robust_yaw_rad = request->robust_yaw_rad;
     const GraspPlanResult r = service(p);
     plan->found = r.found ? 1 : 0;
     copyReason(*plan, r.reason);
@@ -145,6 +148,7 @@ int planGraspEntry(void* context, const grasplab_grasp_request* request, graspla
     plan->quality = g.quality;
     plan->lift_capacity = g.lift_capacity;
     plan->table_clearance_m = g.table_clearance_m;
+    plan->robust_score = g.robust_score;
     plan->candidates = static_cast<uint32_t>(r.candidates);
     plan->near_table = static_cast<uint32_t>(r.near_table);
     plan->hits_object = static_cast<uint32_t>(r.hits_object);

@@ -26,7 +26,7 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
     using grasplab::plugin::real;
     grasplab::plugin::PrimitiveInfo i;
     i.name = "geometric_grasp";
-    i.version = "1.5.0";
+    i.version = "1.6.0";
     i.description = "Geometric planner baseline: plan a force-closure grasp clear of the table, execute it with position control";
     i.parameters = {
         // The planner (defaults equal GraspPlannerParams{}; a test checks that they stay equal).
@@ -43,6 +43,9 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
         real("open_inner_max_rad", 1.4, 0.0, 2.4, "rad", "... to this"),
         real("approach_distance_m", 0.10, 0.0, 0.5, "m", "the pre-grasp lies this far back along the approach; the path is checked free"),
         real("approach_clearance_m", 0.01, 0.0, 0.1, "m", "the open hand stays this far from the object on its approach (the fingers close over the gap)"),
+        integer("robust_candidates", 40, 0, 100000, "", "best-ranked candidates re-scored on the object moved and turned by the two below (0: off; README)"),
+        real("robust_offset_m", 0.01, 0.0, 0.1, "m", "the re-scoring's shifts of the perceived object along the table's two axes"),
+        real("robust_yaw_rad", 0.087, 0.0, 0.8, "rad", "the re-scoring's turns of the perceived object about the table normal"),
         grasplab::plugin::choice("ranking", "lift,epsilon", 0,
                                  "lift: the passing candidate that lifts most per newton of squeeze (then epsilon); epsilon: the largest epsilon"),
         // Execution.
@@ -92,6 +95,9 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
     request_.approach_distance_m = p.get("approach_distance_m");
     request_.approach_clearance_m = p.get("approach_clearance_m");
     request_.rank_by_lift = p.getInt("ranking") == 0 ? 1 : 0;
+    request_.robust_candidates = static_cast<uint32_t>(p.getInt("robust_candidates"));
+    request_.robust_offset_m = p.get("robust_offset_m");
+    request_.robust_yaw_rad = p.get("robust_yaw_rad");
     if (request_.open_inner_max_rad < request_.open_inner_min_rad)
       throw std::invalid_argument("open_inner_max_rad must not be below open_inner_min_rad");
     move_speed_ = p.get("move_speed_mps");
@@ -248,6 +254,7 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
     return s.metric("plan_found", plan_.found)
         .metric("plan_quality", plan_.quality)
         .metric("plan_lift_capacity", plan_.lift_capacity)
+        .metric("plan_robust_score", plan_.robust_score)
         .metric("plan_table_clearance_m", plan_.table_clearance_m)
         .metric("plan_candidates", plan_.candidates)
         .metric("plan_near_table", plan_.near_table)

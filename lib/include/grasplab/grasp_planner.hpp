@@ -53,6 +53,18 @@ struct GraspPlannerParams {
   // capacity (the upward force, against the table normal, the grasp applies per newton of summed
   // normal force: a task wrench, the object's weight), epsilon breaking ties.
   bool rank_by_lift = true;
+  // Robustness to pose error (after Weisz and Allen, ICRA 2012, "pose error robust grasping"):
+  // the `robust_candidates` best-ranked candidates are closed again, the hand where planned, on
+  // the object moved by +-robust_offset_m along each table axis and turned by +-robust_yaw_rad
+  // about the table normal through its grasp site (six poses); a pose where the open hand
+  // intersects the object, a link comes near the table or the grasp has no force closure scores
+  // 0, the others their lift capacity (or epsilon). The plan is the candidate with the best mean
+  // over the nominal and the six poses, its nominal rank breaking ties. 0 candidates: off.
+  // (1 cm and 5 deg: the middle of compliant_vs_geometric's perception errors; the scan and a
+  // held-out check are in plugins/geometric_grasp/README.md.)
+  int robust_candidates = 40;
+  double robust_offset_m = 0.01;      // m
+  double robust_yaw_rad = 0.087;      // rad (5 deg)
 };
 
 // A grasp: hand pose and joint values. Angles in rad.
@@ -66,6 +78,8 @@ struct PlannedGrasp {
   double quality = 0.0;                      // Ferrari-Canny epsilon (torques over the object radius)
   double lift_capacity = 0.0;                // upward force per newton of summed normal force (dimensionless)
   double table_clearance_m = 0.0;            // smallest hand-table clearance over approach and closing, m
+  double robust_score = 0.0;                 // mean lift capacity (or epsilon) over the perturbed poses
+                                             // (GraspPlannerParams::robust_candidates; 0 when off)
   std::vector<GraspContact> contacts;        // world frame; normals point into the object
 };
 

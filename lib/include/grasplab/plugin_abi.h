@@ -16,7 +16,7 @@
 extern "C" {
 #endif
 
-#define GRASPLAB_PLUGIN_ABI_VERSION 5u   /* 2: host services (the grasp planner) in the frame; 3: lift-capacity ranking; 4: finger motor positions; 5: status reasons of up to 255 characters */
+#define GRASPLAB_PLUGIN_ABI_VERSION 6u   /* 2: host services (the grasp planner) in the frame; 3: lift-capacity ranking; 4: finger motor positions; 5: status reasons of up to 255 characters; 6: the planner's pose-error robustness */
 #define GRASPLAB_FINGERS 3
 #define GRASPLAB_MAX_ARM_JOINTS 8
 #define GRASPLAB_MAX_METRICS 16
@@ -53,6 +53,9 @@ typedef struct grasplab_grasp_request {
   double approach_distance_m;       /* straight approach from the pre-grasp checked free */
   double approach_clearance_m;      /* the open hand stays this far from the object on its approach */
   int32_t rank_by_lift;             /* 1: rank by lift capacity (then epsilon); 0: by epsilon */
+  uint32_t robust_candidates;       /* best candidates re-scored on perturbed object poses (0: off) */
+  double robust_offset_m;           /* the perturbation: shifts along the table's axes */
+  double robust_yaw_rad;            /*   and turns about its normal */
 } grasplab_grasp_request;
 
 typedef struct grasplab_grasp_plan {
@@ -68,6 +71,7 @@ typedef struct grasplab_grasp_plan {
   double quality;                   /* Ferrari-Canny epsilon */
   double lift_capacity;             /* upward force per newton of summed normal force */
   double table_clearance_m;         /* smallest hand-table clearance of the plan */
+  double robust_score;              /* mean lift capacity (or epsilon) over the perturbed poses (0: off) */
   uint32_t candidates, near_table, hits_object, low_quality;  /* how the candidates fared */
 } grasplab_grasp_plan;
 
