@@ -665,8 +665,8 @@ GraspPlanResult GeometricGraspPlanner::plan(const btTransform& object_world, con
     // Stable: equal scores keep the sampling order, as the single pass above does.
     std::stable_sort(ranked.begin(), ranked.end(), [](const Ranked& a, const Ranked& b) { return a.score > b.score; });
     if (ranked.size() > static_cast<std::size_t>(P.robust_candidates)) ranked.resize(static_cast<std::size_t>(P.robust_candidates));
-    // The perturbed object poses: shifted along the table's two axes, turned about its normal
-    // through the grasp site.
+    // The perturbed object poses: shifted along and across the object's axis in the table plane
+    // (t1, t2), turned about the table normal through the grasp site.
     std::vector<btTransform> perturbed;
     for (const btVector3& axis : {t1, t2})
       for (double sign : {1.0, -1.0}) {

@@ -44,7 +44,7 @@ class GeometricGrasp final : public grasplab::plugin::Primitive {
         real("approach_distance_m", 0.10, 0.0, 0.5, "m", "the pre-grasp lies this far back along the approach; the path is checked free"),
         real("approach_clearance_m", 0.01, 0.0, 0.1, "m", "the open hand stays this far from the object on its approach (the fingers close over the gap)"),
         integer("robust_candidates", 40, 0, 100000, "", "best-ranked candidates re-scored on the object moved and turned by the two below (0: off; README)"),
-        real("robust_offset_m", 0.01, 0.0, 0.1, "m", "the re-scoring's shifts of the perceived object along the table's two axes"),
+        real("robust_offset_m", 0.01, 0.0, 0.1, "m", "the re-scoring's shifts of the perceived object along and across its axis on the table"),
         real("robust_yaw_rad", 0.087, 0.0, 0.8, "rad", "the re-scoring's turns of the perceived object about the table normal"),
         grasplab::plugin::choice("ranking", "lift,epsilon", 0,
                                  "lift: the passing candidate that lifts most per newton of squeeze (then epsilon); epsilon: the largest epsilon"),

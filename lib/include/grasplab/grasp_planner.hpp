@@ -55,11 +55,12 @@ struct GraspPlannerParams {
   bool rank_by_lift = true;
   // Robustness to pose error (after Weisz and Allen, ICRA 2012, "pose error robust grasping"):
   // the `robust_candidates` best-ranked candidates are closed again, the hand where planned, on
-  // the object moved by +-robust_offset_m along each table axis and turned by +-robust_yaw_rad
-  // about the table normal through its grasp site (six poses); a pose where the open hand
-  // intersects the object, a link comes near the table or the grasp has no force closure scores
-  // 0, the others their lift capacity (or epsilon). The plan is the candidate with the best mean
-  // over the nominal and the six poses, its nominal rank breaking ties. 0 candidates: off.
+  // the object moved by +-robust_offset_m along and across its axis (in the table plane) and
+  // turned by +-robust_yaw_rad about the table normal through its grasp site (six poses); a pose
+  // where the open hand intersects the object, a link comes near the table or the grasp has no
+  // force closure scores 0, the others their lift capacity (or epsilon). The plan is the
+  // candidate with the best mean over the nominal and the six poses (rounded to 0.01), its
+  // nominal rank breaking ties. 0 candidates: off.
   // (1 cm and 5 deg: the middle of compliant_vs_geometric's perception errors; the scan and a
   // held-out check are in plugins/geometric_grasp/README.md.)
   int robust_candidates = 40;

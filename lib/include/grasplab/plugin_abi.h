@@ -54,7 +54,7 @@ typedef struct grasplab_grasp_request {
   double approach_clearance_m;      /* the open hand stays this far from the object on its approach */
   int32_t rank_by_lift;             /* 1: rank by lift capacity (then epsilon); 0: by epsilon */
   uint32_t robust_candidates;       /* best candidates re-scored on perturbed object poses (0: off) */
-  double robust_offset_m;           /* the perturbation: shifts along the table's axes */
+  double robust_offset_m;           /* the perturbation: shifts along and across the object's axis on the table */
   double robust_yaw_rad;            /*   and turns about its normal */
 } grasplab_grasp_request;
 
