@@ -642,22 +642,27 @@ GraspPlanResult GeometricGraspPlanner::plan(const btTransform& object_world, con
     ++result.valid;
     // Lift capacity first (rounded so that near-equal capacities fall to epsilon), or epsilon alone.
     const double score = P.rank_by_lift ? std::round(measured.along_direction * 100.0) + quality : quality;
-    PlannedGrasp g;
-    g.palm_world = palm;
-    g.spread_rad = spread;
-    g.open_inner_rad = opening;
-    g.inner_rad = q.inner_rad;
-    g.outer_rad = q.outer_rad;
-    g.finger_touches = touches;
-    g.quality = quality;
-    g.lift_capacity = measured.along_direction;
-    g.table_clearance_m = std::min(clearance, I.handClearance(closing.poses, surface_point, up));
-    g.contacts = contacts;
+    // The plan's record; its table clearance over the closing costs a pass over the links, so it
+    // is made only for a candidate that may be returned.
+    auto record = [&] {
+      PlannedGrasp g;
+      g.palm_world = palm;
+      g.spread_rad = spread;
+      g.open_inner_rad = opening;
+      g.inner_rad = q.inner_rad;
+      g.outer_rad = q.outer_rad;
+      g.finger_touches = touches;
+      g.quality = quality;
+      g.lift_capacity = measured.along_direction;
+      g.table_clearance_m = std::min(clearance, I.handClearance(closing.poses, surface_point, up));
+      g.contacts = contacts;
+      return g;
+    };
     if (P.robust_candidates > 0) {
-      ranked.push_back(Ranked{score, std::move(g)});
+      ranked.push_back(Ranked{score, record()});
     } else if (score > best_score) {
       best_score = score;
-      result.best = std::move(g);
+      result.best = record();
       result.found = true;
     }
   }

@@ -421,39 +421,29 @@ Body& World::addBody(std::shared_ptr<const RobotModel> model_ptr, const btTransf
     const Link& link = model.links[static_cast<std::size_t>(i)];
     btCollisionShape* shape = w.linkShape(link);
     const int bl = Body::bulletLink(i);
-    if (!shape) {
-      // A link without collision geometry still gets a collider, one that collides with nothing:
-      // Bullet solves a joint's constraints (its limit, mimic coupling, motors, URDF dynamics)
-      // only inside the simulation island of a collider of its multibody, and skips them
-      // silently when there is none.
-      if (!w.no_shape) w.no_shape = std::make_unique<btEmptyShape>();
-      auto col = std::make_unique<LinkCollider>(raw, bl, &body->disabled_pairs_);
-      col->setCollisionShape(w.no_shape.get());
-      col->setUserIndex(-1);  // no ColliderInfo: never in a contact
-      const bool is_static = options.fixed_base && i == 0;
-      if (is_static) col->setCollisionFlags(col->getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
-      col->setWorldTransform(i == 0 ? raw->getBaseWorldTransform() : btTransform::getIdentity());
-      w.world->addCollisionObject(col.get(), 0, 0);  // no broadphase pairs
-      if (i == 0) raw->setBaseCollider(col.get());
-      else raw->getLink(bl).m_collider = col.get();
-      w.colliders.push_back(std::move(col));
-      continue;
-    }
+    // A link without collision geometry still gets a collider, one with an empty shape that is
+    // in no broadphase pair: Bullet solves a joint's constraints (its limit, mimic coupling,
+    // motors, URDF dynamics) only inside the simulation island of a collider of its multibody,
+    // and skips them silently when there is none.
+    if (!shape && !w.no_shape) w.no_shape = std::make_unique<btEmptyShape>();
     auto col = std::make_unique<LinkCollider>(raw, bl, &body->disabled_pairs_);
-    col->setCollisionShape(shape);
-    col->setFriction(link.contact.lateral_friction);
-    col->setRollingFriction(link.contact.rolling_friction);
-    col->setSpinningFriction(link.contact.spinning_friction);
-    col->setRestitution(link.contact.restitution);
-    col->setUserIndex(static_cast<int>(w.collider_infos.size()));
-    w.collider_infos.push_back(ColliderInfo{body->index_, i, link.contact_material, link.contact_overrides, link.contact});
+    col->setCollisionShape(shape ? shape : w.no_shape.get());
     const bool is_static = options.fixed_base && i == 0;
     if (is_static) col->setCollisionFlags(col->getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
-    const int group = is_static ? int(btBroadphaseProxy::StaticFilter) : int(btBroadphaseProxy::DefaultFilter);
-    const int mask = is_static ? int(btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter)
-                               : int(btBroadphaseProxy::AllFilter);
-    btTransform tr = i == 0 ? raw->getBaseWorldTransform() : btTransform::getIdentity();
-    col->setWorldTransform(tr);
+    int group = 0, mask = 0;  // no pairs (a link without geometry)
+    if (shape) {
+      col->setFriction(link.contact.lateral_friction);
+      col->setRollingFriction(link.contact.rolling_friction);
+      col->setSpinningFriction(link.contact.spinning_friction);
+      col->setRestitution(link.contact.restitution);
+      col->setUserIndex(static_cast<int>(w.collider_infos.size()));
+      w.collider_infos.push_back(ColliderInfo{body->index_, i, link.contact_material, link.contact_overrides, link.contact});
+      group = is_static ? int(btBroadphaseProxy::StaticFilter) : int(btBroadphaseProxy::DefaultFilter);
+      mask = is_static ? int(btBroadphaseProxy::AllFilter ^ btBroadphaseProxy::StaticFilter) : int(btBroadphaseProxy::AllFilter);
+    } else {
+      col->setUserIndex(-1);  // no ColliderInfo: never in a contact
+    }
+    col->setWorldTransform(i == 0 ? raw->getBaseWorldTransform() : btTransform::getIdentity());
     w.world->addCollisionObject(col.get(), group, mask);
     if (i == 0) raw->setBaseCollider(col.get());
     else raw->getLink(bl).m_collider = col.get();
