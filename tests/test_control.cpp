@@ -650,6 +650,85 @@ TEST(Fingers, OpeningPartWayStopsTheInnerLinkAtItsTarget) {
   EXPECT_TRUE(s.fingers->brokenAway(2)) << "the outer link never met the coupling line";
 }
 
+// `cycles` 2 ms control cycles with a torque (N m, positive closing) on one joint in every 1 ms
+// physics step.
+void runWithJointLoad(HandScene& s, int link, double load_nm, int cycles) {
+  for (int c = 0; c < cycles; ++c) {
+    s.fingers->update(0.002);
+    for (int k = 0; k < 2; ++k) {
+      s.rig.multibody->addJointTorque(link, load_nm);
+      s.world->step();
+    }
+  }
+}
+
+// The real BH8-280's fingers are driven through worm gears, which a load cannot turn
+// (FingerControlParams::worm_hold_torque_nm). F3 held at 1.0 rad with a 0.3 N m ceiling under an
+// opening load (N m) on its inner joint for 1 s: the angle it is left at.
+double heldUnderAnOpeningLoad(HandScene& s, double load_nm) {
+  s.fingers->setTarget(2, 1.0);
+  runWithJointLoad(s, s.rig.fingers[2].inner_link, 0.0, 500);
+  EXPECT_TRUE(s.fingers->reached(2));
+  s.fingers->setTorqueLimit(2, 0.3);
+  runWithJointLoad(s, s.rig.fingers[2].inner_link, -load_nm, 500);
+  return s.fingers->innerPosition(2);
+}
+
+TEST(Fingers, ABackdrivableDriveYieldsToALoadAboveItsCeiling) {
+  HandScene s = handScene();  // worm_hold_torque_nm 0: the default
+  EXPECT_LT(heldUnderAnOpeningLoad(s, 0.45), 0.8) << "0.45 N m against a 0.3 N m ceiling should open the finger";
+}
+
+TEST(Fingers, AWormDriveHoldsALoadAboveItsCeilingAndStillMovesWhereItIsDriven) {
+  FingerControlParams p;
+  p.worm_hold_torque_nm = 5.0;
+  HandScene s = handScene(p);
+  EXPECT_NEAR(heldUnderAnOpeningLoad(s, 0.45), 1.0, 0.01) << "the worm gear should hold the finger";
+  // Driven open, it opens (the load helps; the worm stops only motion against the motor).
+  const int inner = s.rig.fingers[2].inner_link;
+  s.fingers->setTarget(2, 0.5);
+  runWithJointLoad(s, inner, -0.45, 500);
+  EXPECT_NEAR(s.fingers->innerPosition(2), 0.5, 0.03);
+  // Driven closed again against the load with a ceiling above it (and below the TorqueSwitch's
+  // 0.6 N m breakaway), it closes.
+  s.fingers->setTorqueLimit(2, 0.58);
+  s.fingers->setTarget(2, 1.2);
+  runWithJointLoad(s, inner, -0.45, 500);
+  EXPECT_NEAR(s.fingers->innerPosition(2), 1.2, 0.03);
+  EXPECT_FALSE(s.fingers->brokenAway(2));
+}
+
+TEST(Fingers, AWormDriveYieldsAboveItsHoldTorque) {
+  FingerControlParams p;
+  p.worm_hold_torque_nm = 0.5;
+  HandScene s = handScene(p);
+  EXPECT_LT(heldUnderAnOpeningLoad(s, 1.2), 0.8) << "1.2 N m against 0.3 N m of motor and 0.5 N m of worm";
+}
+
+// After a TorqueSwitch breakaway the motor drives the outer link, so the worm holds that one: an
+// opening load on it above the drive's 1.5 N m ceiling does not push it open, and the strain
+// gauge on it reads the load the worm holds. Returns {outer angle moved (rad), gauge torque (N m)}.
+std::pair<double, double> wormHeldOuterLink(double load_nm) {
+  FingerControlParams p;
+  p.worm_hold_torque_nm = 5.0;
+  HandScene s = handScene(p);
+  StrainGauges gauges(s.rig, StrainGaugeParams{}, 11);
+  closeF3OnThePost(s, 1000);
+  EXPECT_TRUE(s.fingers->brokenAway(2));
+  const double before = s.fingers->outerPosition(2);
+  runWithJointLoad(s, s.rig.fingers[2].outer_link, -load_nm, 250);
+  return {s.fingers->outerPosition(2) - before, gauges.trueDistalTorque(2)};
+}
+
+TEST(Fingers, AWormDriveHoldsABrokenAwayOuterLinkAndItsGaugeReadsTheLoad) {
+  const auto [moved_at_2, gauge_at_2] = wormHeldOuterLink(2.0);
+  EXPECT_NEAR(moved_at_2, 0.0, 0.01) << "the worm gear should hold the outer link";
+  EXPECT_NEAR(gauge_at_2, 2.0, 0.05) << "the gauge reads the motor's 1.5 N m and what the worm holds";
+  const auto [moved_at_3, gauge_at_3] = wormHeldOuterLink(3.0);
+  EXPECT_NEAR(moved_at_3, 0.0, 0.01) << "twice the ceiling";
+  EXPECT_GT(gauge_at_3, 2.0);
+}
+
 TEST(StrainGauges, AFreeFingerMovingInAirNeverCrossesTheThreshold) {
   HandScene s = handScene();  // hand upright, fingers swinging between 0.2 and 1.0 rad
   StrainGauges gauges(s.rig, StrainGaugeParams{}, 11);

@@ -42,6 +42,19 @@ allow_sleeping = true
 joint_limit_max_torque_nm = 5e4
 mimic_max_torque_nm = 50
 
+[hand]
+closing_speed_radps = 2.0
+spread_speed_radps = 5.0
+position_gain_per_s = 20
+max_acceleration_radps2 = 50
+reached_tolerance_rad = 0.03
+stuck_time_s = 0.2
+stuck_progress_rad = 0.005
+breakaway_torque_nm = 0.65
+hold_torque_nm = 4
+worm_hold_torque_nm = 3
+reengage_tolerance_rad = 0.02
+
 [scene]
 robot = "robots/wam7_bh280.urdf"
 table = "scenes/table.urdf"
@@ -126,6 +139,17 @@ TEST(Descriptor, ParsesEveryField) {
   EXPECT_TRUE(s.physics.allow_sleeping);
   EXPECT_DOUBLE_EQ(s.physics.joint_limit_max_torque_nm, 5e4);
   EXPECT_DOUBLE_EQ(s.physics.mimic_max_torque_nm, 50);
+  EXPECT_DOUBLE_EQ(s.hand.closing_speed_radps, 2.0);
+  EXPECT_DOUBLE_EQ(s.hand.spread_speed_radps, 5.0);
+  EXPECT_DOUBLE_EQ(s.hand.position_gain_per_s, 20);
+  EXPECT_DOUBLE_EQ(s.hand.max_acceleration_radps2, 50);
+  EXPECT_DOUBLE_EQ(s.hand.reached_tolerance_rad, 0.03);
+  EXPECT_DOUBLE_EQ(s.hand.stuck_time_s, 0.2);
+  EXPECT_DOUBLE_EQ(s.hand.stuck_progress_rad, 0.005);
+  EXPECT_DOUBLE_EQ(s.hand.breakaway_torque_nm, 0.65);
+  EXPECT_DOUBLE_EQ(s.hand.hold_torque_nm, 4);
+  EXPECT_DOUBLE_EQ(s.hand.worm_hold_torque_nm, 3);
+  EXPECT_DOUBLE_EQ(s.hand.reengage_tolerance_rad, 0.02);
   EXPECT_EQ(s.scene.robot, "robots/wam7_bh280.urdf");
   EXPECT_EQ(s.scene.table, "scenes/table.urdf");
   EXPECT_DOUBLE_EQ(s.scene.table_position_m[1], 0.1);
@@ -148,7 +172,7 @@ TEST(Descriptor, ParsesEveryField) {
   EXPECT_DOUBLE_EQ(pen.placement.half_size_m[1], 0.02);
   EXPECT_NEAR(pen.placement.yaw_rad[0], -30 * kDeg, 1e-12);
   EXPECT_EQ(pen.trials, 7);
-  EXPECT_EQ(pen.where.line, 46);
+  EXPECT_EQ(pen.where.line, 59);
   ASSERT_EQ(s.preshapes.size(), 1u);
   EXPECT_DOUBLE_EQ(s.preshapes[0].spread_rad, 0.1);
   EXPECT_DOUBLE_EQ(s.preshapes[0].inner_rad[2], 1.2);
@@ -206,6 +230,7 @@ TEST(Descriptor, EachKindOfErrorHasItsLineAndColumn) {
       {"[study]\nname = \"a\"\n[launch]\nhover_m = 7\n", 4, 11, "must be in [0, 0.5]"},        // out of range
       {"[study]\nname = \"a\"\n[launch]\nhover_m = nan\n", 4, 11, "must be finite"},           // NaN
       {"[study]\nname = \"a\"\n[physics]\ngravity_mps2 = [0, 0]\n", 4, 16, "array of 3"},      // wrong shape
+      {"[study]\nname = \"a\"\n[hand]\nclosing_speed_rads = 2\n", 4, 1, "did you mean 'closing_speed_radps'"},  // [hand]
       {"[study]\nname = \"a\"\n[perception.p]\nobject_yaw = { kind = \"ring\", min_deg = 9, max_deg = 5 }\n", 4, 14, "min must not exceed max"},
       {"[study]\nname = \"a\"\n[methods.m]\nsteps = [{ plugin = \"x\", role = \"lift\", budget = 3 }]\n", 4, 41, "steps[1].budget: unknown key"},
   };

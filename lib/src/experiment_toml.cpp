@@ -271,6 +271,21 @@ void readPhysics(TableReader& r, PhysicsSettings& p) {
   r.finish();
 }
 
+void readHand(TableReader& r, FingerControlParams& h) {
+  r.real("closing_speed_radps", h.closing_speed_radps, 1e-3, 100.0, "rad/s");
+  r.real("spread_speed_radps", h.spread_speed_radps, 1e-3, 100.0, "rad/s");
+  r.real("position_gain_per_s", h.position_gain_per_s, 1e-3, 1e4, "1/s");
+  r.real("max_acceleration_radps2", h.max_acceleration_radps2, 1e-3, 1e5, "rad/s^2");
+  r.real("reached_tolerance_rad", h.reached_tolerance_rad, 1e-5, 0.5, "rad");
+  r.real("stuck_time_s", h.stuck_time_s, 1e-3, 10.0, "s");
+  r.real("stuck_progress_rad", h.stuck_progress_rad, 0.0, 0.5, "rad");
+  r.real("breakaway_torque_nm", h.breakaway_torque_nm, 0.0, 100.0, "N m");
+  r.real("hold_torque_nm", h.hold_torque_nm, 0.0, 1000.0, "N m");
+  r.real("worm_hold_torque_nm", h.worm_hold_torque_nm, 0.0, 1000.0, "N m");
+  r.real("reengage_tolerance_rad", h.reengage_tolerance_rad, 1e-5, 0.5, "rad");
+  r.finish();
+}
+
 void readScene(TableReader& r, SceneSpec& s) {
   r.text("robot", s.robot);
   r.text("table", s.table);
@@ -473,6 +488,10 @@ ExperimentSpec parseExperiment(const std::string& toml_text, const std::string& 
   if (const toml::table* t = top.subtable("physics")) {
     TableReader r(file, *t, "physics", problems);
     readPhysics(r, spec.physics);
+  }
+  if (const toml::table* t = top.subtable("hand")) {
+    TableReader r(file, *t, "hand", problems);
+    readHand(r, spec.hand);
   }
   if (const toml::table* t = top.subtable("scene")) {
     TableReader r(file, *t, "scene", problems);

@@ -10,12 +10,88 @@
 
 namespace grasplab {
 
+// A finger drive's motor: Bullet's velocity motor with a torque ceiling. With a brake (a worm
+// gear, FingerControlParams::worm_hold_torque_nm) a load that would carry the joint faster than
+// the motor turns is held back with up to the brake's impulse instead of the ceiling's: a worm
+// gear is not turned by its load in either direction.
+class DriveMotor : public btMultiBodyJointMotor {
+ public:
+  DriveMotor(btMultiBody* body, int link, double max_impulse) : btMultiBodyJointMotor(body, link, 0.0, max_impulse) {}
+  void setBrakeImpulse(double impulse) { brake_impulse_ = impulse; }
+
+  void createConstraintRows(btMultiBodyConstraintArray& rows, btMultiBodyJacobianData& data,
+                            const btContactSolverInfo& info) override {
+    const int first = rows.size();
+    btMultiBodyJointMotor::createConstraintRows(rows, data, info);
+    if (!(brake_impulse_ > 0.0) || m_desiredVelocity == 0.0) return;
+    const btScalar ceiling = getMaxAppliedImpulse(), brake = std::max<btScalar>(brake_impulse_, ceiling);
+    for (int r = first; r < rows.size(); ++r) {
+      rows[r].m_lowerLimit = m_desiredVelocity > 0.0 ? -brake : -ceiling;
+      rows[r].m_upperLimit = m_desiredVelocity > 0.0 ? ceiling : brake;
+    }
+  }
+
+ private:
+  double brake_impulse_ = 0.0;
+};
+
+// The worm gear of a non-backdrivable finger drive, on the joint its motor drives: a
+// joint-velocity row with at most the hold torque that keeps a load from turning the joint
+// against the motor (while the motor closes the joint may not open, while it opens it may not
+// close); with the motor's brake (DriveMotor) the joint's velocity then stays between zero and
+// the motor's. It keeps the furthest angle reached in the motor's direction and pulls back to
+// it (within 0.01 rad), so that what an unconverged solve lets through in one step does not add
+// up to a creep.
+class WormLock : public btMultiBodyJointMotor {
+ public:
+  WormLock(btMultiBody* body, int link) : btMultiBodyJointMotor(body, link, 0.0, 0.0) {}
+
+  // Once per control cycle. `motor_radps`: the velocity the motor is commanded to turn the joint
+  // at (its sign is the direction; 0 keeps the last one); `q_rad`: the joint's angle now.
+  void drive(double motor_radps, double q_rad, double gain_per_s, double max_impulse) {
+    int direction = motor_radps > 0.0 ? 1 : motor_radps < 0.0 ? -1 : direction_;
+    if (direction == 0) direction = 1;
+    if (direction != direction_) {
+      direction_ = direction;
+      held_rad_ = q_rad;
+    }
+    held_rad_ = direction > 0 ? std::max(held_rad_, q_rad) : std::min(held_rad_, q_rad);
+    // A load above the hold torque turns the worm: it then holds where the joint went instead of
+    // pulling the link back into whatever overpowered it.
+    if (std::fabs(held_rad_ - q_rad) > kSlipRad) held_rad_ = q_rad;
+    setVelocityTarget(gain_per_s * (held_rad_ - q_rad));
+    setMaxAppliedImpulse(max_impulse);
+  }
+  // No hold (the joint is not the one the motor drives).
+  void release() {
+    direction_ = 0;
+    setMaxAppliedImpulse(0.0);
+  }
+
+  void createConstraintRows(btMultiBodyConstraintArray& rows, btMultiBodyJacobianData& data,
+                            const btContactSolverInfo& info) override {
+    if (direction_ == 0 || !(getMaxAppliedImpulse() > 0.0)) return;  // no row (a gauge skips a zero ceiling)
+    const int first = rows.size();
+    btMultiBodyJointMotor::createConstraintRows(rows, data, info);
+    for (int r = first; r < rows.size(); ++r) {
+      rows[r].m_lowerLimit = direction_ > 0 ? btScalar(0) : -getMaxAppliedImpulse();
+      rows[r].m_upperLimit = direction_ > 0 ? getMaxAppliedImpulse() : btScalar(0);
+    }
+  }
+
+ private:
+  static constexpr double kSlipRad = 0.01;  // rad: a lag behind the held angle beyond this is a slip
+  int direction_ = 0;  // 0 released, +1 the motor closes (no opening), -1 it opens (no closing)
+  double held_rad_ = 0.0;
+};
+
 FingerController::FingerController(const HandArmRig& rig, const FingerControlParams& params)
     : rig_(rig), params_(params) {
   if (!rig.world || !rig.multibody) throw std::invalid_argument("FingerController: the rig needs a world and a multibody");
   physics_dt_ = rig.world->getSolverInfo().m_timeStep;
-  auto motor = [&](int link, double max_torque) {
-    auto* m = new btMultiBodyJointMotor(rig.multibody, link, 0.0, max_torque * physics_dt_);
+  auto motor = [&](int link, double max_torque, double brake_torque) {
+    auto* m = new DriveMotor(rig.multibody, link, max_torque * physics_dt_);
+    m->setBrakeImpulse(brake_torque * physics_dt_);
     m->finalizeMultiDof();  // allocates the impulse storage, so torques can be read before a step
     rig.world->addMultiBodyConstraint(m);
     owned_.push_back(m);
@@ -25,15 +101,27 @@ FingerController::FingerController(const HandArmRig& rig, const FingerControlPar
     Finger f;
     f.rig = fr;
     f.torque_limit_nm = rig.finger_torque_limit_nm;
-    f.inner_motor = motor(fr.inner_link, f.torque_limit_nm);
-    f.outer_motor = motor(fr.outer_link, 0.0);  // idle while coupled
+    f.inner_motor = motor(fr.inner_link, f.torque_limit_nm, params.worm_hold_torque_nm);
+    f.outer_motor = motor(fr.outer_link, 0.0, params.worm_hold_torque_nm);  // idle while coupled
     f.coupling_max_impulse = fr.coupling ? fr.coupling->getMaxAppliedImpulse() : 0.0;
+    if (params.worm_hold_torque_nm > 0.0) {
+      auto lock = [&](int link) {
+        auto* l = new WormLock(rig.multibody, link);
+        l->finalizeMultiDof();
+        l->release();
+        rig.world->addMultiBodyConstraint(l);
+        owned_.push_back(l);
+        return l;
+      };
+      f.inner_lock = lock(fr.inner_link);
+      f.outer_lock = lock(fr.outer_link);
+    }
     f.target = rig.multibody->getJointPos(fr.inner_link);
     f.progress_q = f.target;
     fingers_.push_back(f);
   }
   if (rig.spread_link >= 0) {
-    spread_motor_ = motor(rig.spread_link, rig.spread_torque_limit_nm);
+    spread_motor_ = motor(rig.spread_link, rig.spread_torque_limit_nm, 0.0);
     spread_target_ = rig.multibody->getJointPos(rig.spread_link);
   }
 }
@@ -143,6 +231,7 @@ void FingerController::update(double dt_s) {
     Finger& f = fingers_[i];
     const double q = innerPosition(static_cast<int>(i));
     const double qo = outerPosition(static_cast<int>(i));
+    bool outer_driven = false;  // the motor drives the outer link (after a breakaway), not the inner
     const bool opening = f.target < q - params_.reached_tolerance_rad;
     if (!f.broken_away && !opening && f.rig.coupling &&
         std::fabs(innerTorque(static_cast<int>(i))) >= params_.breakaway_torque_nm && f.target > q) {
@@ -164,6 +253,7 @@ void FingerController::update(double dt_s) {
         const double ratio = f.rig.coupling_ratio;
         const double coupled_qo = ratio * q;
         if (qo >= coupled_qo || ratio <= 0.0) {
+          outer_driven = true;
           f.inner_velocity = 0.0;
           f.outer_motor->setVelocityTarget(ramp(
               f.outer_velocity, approachVelocity(coupled_qo - qo, gain, params_.closing_speed_radps, params_.max_acceleration_radps2), dt_s));
@@ -202,12 +292,27 @@ void FingerController::update(double dt_s) {
                                                  params_.max_acceleration_radps2 * ratio),
                                 dt_s);
         f.outer_motor->setVelocityTarget(f.outer_velocity);
+        outer_driven = true;
       }
     }
     if (!f.broken_away) {
       f.inner_motor->setVelocityTarget(ramp(
           f.inner_velocity, approachVelocity(f.target - q, gain, params_.closing_speed_radps, params_.max_acceleration_radps2), dt_s));
       f.outer_velocity = 0.0;
+      outer_driven = false;
+    }
+    if (f.inner_lock) {
+      // The worm gear sits on the joint the motor drives; the other one is held otherwise (the
+      // inner link after a breakaway by the TorqueSwitch, the outer link while coupled by the
+      // coupling).
+      const double hold_impulse = params_.worm_hold_torque_nm * physics_dt_;
+      if (outer_driven) {
+        f.inner_lock->release();
+        f.outer_lock->drive(f.outer_velocity, qo, gain, hold_impulse);
+      } else {
+        f.outer_lock->release();
+        f.inner_lock->drive(f.inner_velocity, q, gain, hold_impulse);
+      }
     }
     // Flags.
     // The hand's position sensor is on the motor: after a breakaway the motor reaches its target

@@ -419,6 +419,7 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
   const double tilt_axis_angle = perception_rng.uniform(0.0, 2.0 * M_PI);
   const double dheight = sample1D(perception_rng, error.table_height);
   SessionParams params;
+  params.fingers = spec.hand;
   params.seed = deriveSeed(rec.seed, "sensors");
   params.grant_ground_truth = spec.grant_ground_truth;
   // The arm starts in its launch-search configuration before any controller or sensor exists.

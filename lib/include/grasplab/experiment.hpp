@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "grasplab/error.hpp"
+#include "grasplab/finger_drive.hpp"
 #include "grasplab/physics_settings.hpp"
 #include "grasplab/plugin_host.hpp"
 
@@ -138,6 +139,7 @@ struct ExperimentSpec {
   std::string descriptor_text;  // the descriptor as read (stored with the results)
   std::string asset_directory;  // relative asset paths resolve here; "" : the default one
   PhysicsSettings physics;
+  FingerControlParams hand;     // the finger drive: speeds, TorqueSwitch, worm gear ([hand])
   SceneSpec scene;
   std::vector<ObjectSpec> objects;
   std::vector<PreshapeSpec> preshapes;

@@ -7,31 +7,21 @@
 // finger opens: an outer link a load pushed open past the line stays while the inner link opens
 // down to it), spread control, and per-finger "reached" and "stuck" flags. Joint motors are
 // Bullet velocity motors with a torque ceiling, as the hand's own servo loops are velocity loops
-// with current limits; a load above the ceiling backdrives a finger (the real BH8-280's worm
-// drives do not yield: a one-sided hold standing for them was measured and not kept, README).
+// with current limits. By default a load above the ceiling backdrives a finger; with
+// `worm_hold_torque_nm` > 0 the drive is non-backdrivable, as the real BH8-280's worm gears are:
+// a load may stall the driven joint but not move it against its motor.
 #pragma once
 
 #include <vector>
 
+#include "grasplab/finger_drive.hpp"
 #include "grasplab/rig.hpp"
 
 class btMultiBodyJointMotor;
 
 namespace grasplab {
 
-struct FingerControlParams {
-  double closing_speed_radps = 2.44;   // inner joint: fully open to closed (140 deg) in 1.0 s
-  double spread_speed_radps = 6.28;    // spread: 180 deg in 0.5 s
-  double position_gain_per_s = 25.0;   // velocity command = gain x position error, then limited
-  double max_acceleration_radps2 = 60.0;  // velocity commands ramp (no step changes: a step would
-                                          // jerk the distal link and spike the strain gauge)
-  double reached_tolerance_rad = 0.02;
-  double stuck_time_s = 0.15;          // no progress for this long while not reached: stuck
-  double stuck_progress_rad = 0.004;   // progress below this counts as none
-  double breakaway_torque_nm = 0.6;    // TorqueSwitch: inner-joint torque that decouples (EST)
-  double hold_torque_nm = 5.0;         // non-backdrivable worm drive: holding torque after breakaway
-  double reengage_tolerance_rad = 0.01;
-};
+class WormLock;  // finger_control.cpp
 
 class FingerController {
  public:
@@ -78,6 +68,8 @@ class FingerController {
     FingerRig rig;
     btMultiBodyJointMotor* inner_motor = nullptr;
     btMultiBodyJointMotor* outer_motor = nullptr;
+    WormLock* inner_lock = nullptr;  // non-null when the drive is non-backdrivable
+    WormLock* outer_lock = nullptr;
     double coupling_max_impulse = 0.0;
     double target = 0.0;
     double torque_limit_nm = 0.0;
@@ -99,7 +91,7 @@ class FingerController {
   btMultiBodyJointMotor* spread_motor_ = nullptr;
   double spread_target_ = 0.0;
   double spread_velocity_ = 0.0;
-  std::vector<btMultiBodyJointMotor*> owned_;
+  std::vector<btMultiBodyJointMotor*> owned_;  // motors and locks
 };
 
 }  // namespace grasplab
