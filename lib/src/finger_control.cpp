@@ -23,7 +23,8 @@ class DriveMotor : public btMultiBodyJointMotor {
                             const btContactSolverInfo& info) override {
     const int first = rows.size();
     btMultiBodyJointMotor::createConstraintRows(rows, data, info);
-    if (!(brake_impulse_ > 0.0) || m_desiredVelocity == 0.0) return;
+    // No brake on an idle motor (ceiling 0: the outer link's while the finger is coupled).
+    if (!(brake_impulse_ > 0.0) || m_desiredVelocity == 0.0 || !(getMaxAppliedImpulse() > 0.0)) return;
     const btScalar ceiling = getMaxAppliedImpulse(), brake = std::max<btScalar>(brake_impulse_, ceiling);
     for (int r = first; r < rows.size(); ++r) {
       rows[r].m_lowerLimit = m_desiredVelocity > 0.0 ? -brake : -ceiling;
