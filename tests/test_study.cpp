@@ -53,6 +53,7 @@ stuck_progress_rad = 0.005
 breakaway_torque_nm = 0.65
 hold_torque_nm = 4
 worm_hold_torque_nm = 3
+worm_slip_rad = 0.02
 reengage_tolerance_rad = 0.02
 
 [scene]
@@ -149,6 +150,7 @@ TEST(Descriptor, ParsesEveryField) {
   EXPECT_DOUBLE_EQ(s.hand.breakaway_torque_nm, 0.65);
   EXPECT_DOUBLE_EQ(s.hand.hold_torque_nm, 4);
   EXPECT_DOUBLE_EQ(s.hand.worm_hold_torque_nm, 3);
+  EXPECT_DOUBLE_EQ(s.hand.worm_slip_rad, 0.02);
   EXPECT_DOUBLE_EQ(s.hand.reengage_tolerance_rad, 0.02);
   EXPECT_EQ(s.scene.robot, "robots/wam7_bh280.urdf");
   EXPECT_EQ(s.scene.table, "scenes/table.urdf");
@@ -172,7 +174,7 @@ TEST(Descriptor, ParsesEveryField) {
   EXPECT_DOUBLE_EQ(pen.placement.half_size_m[1], 0.02);
   EXPECT_NEAR(pen.placement.yaw_rad[0], -30 * kDeg, 1e-12);
   EXPECT_EQ(pen.trials, 7);
-  EXPECT_EQ(pen.where.line, 59);
+  EXPECT_EQ(pen.where.line, 60);
   ASSERT_EQ(s.preshapes.size(), 1u);
   EXPECT_DOUBLE_EQ(s.preshapes[0].spread_rad, 0.1);
   EXPECT_DOUBLE_EQ(s.preshapes[0].inner_rad[2], 1.2);

@@ -282,6 +282,7 @@ void readHand(TableReader& r, FingerControlParams& h) {
   r.real("breakaway_torque_nm", h.breakaway_torque_nm, 0.0, 100.0, "N m");
   r.real("hold_torque_nm", h.hold_torque_nm, 0.0, 1000.0, "N m");
   r.real("worm_hold_torque_nm", h.worm_hold_torque_nm, 0.0, 1000.0, "N m");
+  r.real("worm_slip_rad", h.worm_slip_rad, 1e-5, 0.5, "rad");
   r.real("reengage_tolerance_rad", h.reengage_tolerance_rad, 1e-5, 0.5, "rad");
   r.finish();
 }

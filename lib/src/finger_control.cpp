@@ -41,11 +41,11 @@ class DriveMotor : public btMultiBodyJointMotor {
 // against the motor (while the motor closes the joint may not open, while it opens it may not
 // close); with the motor's brake (DriveMotor) the joint's velocity then stays between zero and
 // the motor's. It keeps the furthest angle reached in the motor's direction and pulls back to
-// it (within 0.01 rad), so that what an unconverged solve lets through in one step does not add
-// up to a creep.
+// it (within the slip angle), so that what an unconverged solve lets through in one step does
+// not add up to a creep.
 class WormLock : public btMultiBodyJointMotor {
  public:
-  WormLock(btMultiBody* body, int link) : btMultiBodyJointMotor(body, link, 0.0, 0.0) {}
+  WormLock(btMultiBody* body, int link, double slip_rad) : btMultiBodyJointMotor(body, link, 0.0, 0.0), slip_rad_(slip_rad) {}
 
   // Once per control cycle. `motor_radps`: the velocity the motor is commanded to turn the joint
   // at (its sign is the direction; 0 keeps the last one); `q_rad`: the joint's angle now.
@@ -59,7 +59,7 @@ class WormLock : public btMultiBodyJointMotor {
     held_rad_ = direction > 0 ? std::max(held_rad_, q_rad) : std::min(held_rad_, q_rad);
     // A load above the hold torque turns the worm: it then holds where the joint went instead of
     // pulling the link back into whatever overpowered it.
-    if (std::fabs(held_rad_ - q_rad) > kSlipRad) held_rad_ = q_rad;
+    if (std::fabs(held_rad_ - q_rad) > slip_rad_) held_rad_ = q_rad;
     setVelocityTarget(gain_per_s * (held_rad_ - q_rad));
     setMaxAppliedImpulse(max_impulse);
   }
@@ -81,7 +81,7 @@ class WormLock : public btMultiBodyJointMotor {
   }
 
  private:
-  static constexpr double kSlipRad = 0.01;  // rad: a lag behind the held angle beyond this is a slip
+  double slip_rad_;  // rad: a lag behind the held angle beyond this is a slip
   int direction_ = 0;  // 0 released, +1 the motor closes (no opening), -1 it opens (no closing)
   double held_rad_ = 0.0;
 };
@@ -107,7 +107,7 @@ FingerController::FingerController(const HandArmRig& rig, const FingerControlPar
     f.coupling_max_impulse = fr.coupling ? fr.coupling->getMaxAppliedImpulse() : 0.0;
     if (params.worm_hold_torque_nm > 0.0) {
       auto lock = [&](int link) {
-        auto* l = new WormLock(rig.multibody, link);
+        auto* l = new WormLock(rig.multibody, link, params.worm_slip_rad);
         l->finalizeMultiDof();
         l->release();
         rig.world->addMultiBodyConstraint(l);

@@ -21,6 +21,10 @@ struct FingerControlParams {
   // direction its motor drives it (closing, opening, or holding at a target) while the load's
   // torque is below this; the motor's ceiling still bounds what the finger pushes with.
   double worm_hold_torque_nm = 0.0;
+  // rad: a worm-held joint pushed this far from the angle it holds has slipped (its load beat the
+  // hold torque) and holds where it went; below this it is pulled back (what an unconverged solve
+  // lets through in a step), so a hold does not creep.
+  double worm_slip_rad = 0.01;
   double reengage_tolerance_rad = 0.01;  // rad: the outer link re-couples this near the coupling line
 };
 
