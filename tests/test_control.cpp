@@ -594,6 +594,18 @@ TEST(Fingers, TorqueSwitchBreaksAwayAtTheThresholdAndTheMotorsRemainingTravelClo
   EXPECT_NEAR(s.fingers->outerPosition(2), 0.6 / 3.0, 0.02);
 }
 
+// `cycles` 2 ms control cycles with a torque (N m, positive closing) on one joint in every 1 ms
+// physics step.
+void runWithJointLoad(HandScene& s, int link, double load_nm, int cycles) {
+  for (int c = 0; c < cycles; ++c) {
+    s.fingers->update(0.002);
+    for (int k = 0; k < 2; ++k) {
+      s.rig.multibody->addJointTorque(link, load_nm);
+      s.world->step();
+    }
+  }
+}
+
 // A load that pushed a broken-away outer link open past the coupling line (the drive yields at
 // its torque ceiling) must not be undone by closing that link when the finger is told to open:
 // closing it back onto the line swept released objects across the table. The inner link opens
@@ -603,14 +615,7 @@ TEST(Fingers, TorqueSwitchBreaksAwayAtTheThresholdAndTheMotorsRemainingTravelClo
 double breakAwayAndPushTheOuterLinkOpen(HandScene& s) {
   closeF3OnThePost(s, 1000);
   EXPECT_TRUE(s.fingers->brokenAway(2));
-  const int outer = s.rig.fingers[2].outer_link;
-  for (int c = 0; c < 250; ++c) {
-    s.fingers->update(0.002);
-    for (int k = 0; k < 2; ++k) {
-      s.rig.multibody->addJointTorque(outer, -3.0);
-      s.world->step(1);
-    }
-  }
+  runWithJointLoad(s, s.rig.fingers[2].outer_link, -3.0, 250);
   const double pushed_open = s.fingers->outerPosition(2);
   EXPECT_LT(pushed_open, s.fingers->innerPosition(2) / 3.0 - 0.1) << "the load should push the outer link past the coupling line";
   return pushed_open;
@@ -648,18 +653,6 @@ TEST(Fingers, OpeningPartWayStopsTheInnerLinkAtItsTarget) {
   EXPECT_NEAR(s.fingers->innerPosition(2), target, 0.03);
   EXPECT_TRUE(s.fingers->reached(2));
   EXPECT_TRUE(s.fingers->brokenAway(2)) << "the outer link never met the coupling line";
-}
-
-// `cycles` 2 ms control cycles with a torque (N m, positive closing) on one joint in every 1 ms
-// physics step.
-void runWithJointLoad(HandScene& s, int link, double load_nm, int cycles) {
-  for (int c = 0; c < cycles; ++c) {
-    s.fingers->update(0.002);
-    for (int k = 0; k < 2; ++k) {
-      s.rig.multibody->addJointTorque(link, load_nm);
-      s.world->step();
-    }
-  }
 }
 
 // The real BH8-280's fingers are driven through worm gears, which a load cannot turn

@@ -45,11 +45,14 @@ class DriveMotor : public btMultiBodyJointMotor {
 // not add up to a creep.
 class WormLock : public btMultiBodyJointMotor {
  public:
-  WormLock(btMultiBody* body, int link, double slip_rad) : btMultiBodyJointMotor(body, link, 0.0, 0.0), slip_rad_(slip_rad) {}
+  // `hold_impulse`: the hold torque times the physics step (N m s); `gain_per_s`: the pull back
+  // toward the held angle (1/s); `slip_rad`: a lag behind it beyond this is a slip.
+  WormLock(btMultiBody* body, int link, double hold_impulse, double gain_per_s, double slip_rad)
+      : btMultiBodyJointMotor(body, link, 0.0, 0.0), hold_impulse_(hold_impulse), gain_per_s_(gain_per_s), slip_rad_(slip_rad) {}
 
   // Once per control cycle. `motor_radps`: the velocity the motor is commanded to turn the joint
   // at (its sign is the direction; 0 keeps the last one); `q_rad`: the joint's angle now.
-  void drive(double motor_radps, double q_rad, double gain_per_s, double max_impulse) {
+  void drive(double motor_radps, double q_rad) {
     int direction = motor_radps > 0.0 ? 1 : motor_radps < 0.0 ? -1 : direction_;
     if (direction == 0) direction = 1;
     if (direction != direction_) {
@@ -60,8 +63,8 @@ class WormLock : public btMultiBodyJointMotor {
     // A load above the hold torque turns the worm: it then holds where the joint went instead of
     // pulling the link back into whatever overpowered it.
     if (std::fabs(held_rad_ - q_rad) > slip_rad_) held_rad_ = q_rad;
-    setVelocityTarget(gain_per_s * (held_rad_ - q_rad));
-    setMaxAppliedImpulse(max_impulse);
+    setVelocityTarget(gain_per_s_ * (held_rad_ - q_rad));
+    setMaxAppliedImpulse(hold_impulse_);
   }
   // No hold (the joint is not the one the motor drives).
   void release() {
@@ -81,7 +84,7 @@ class WormLock : public btMultiBodyJointMotor {
   }
 
  private:
-  double slip_rad_;  // rad: a lag behind the held angle beyond this is a slip
+  double hold_impulse_, gain_per_s_, slip_rad_;
   int direction_ = 0;  // 0 released, +1 the motor closes (no opening), -1 it opens (no closing)
   double held_rad_ = 0.0;
 };
@@ -90,13 +93,17 @@ FingerController::FingerController(const HandArmRig& rig, const FingerControlPar
     : rig_(rig), params_(params) {
   if (!rig.world || !rig.multibody) throw std::invalid_argument("FingerController: the rig needs a world and a multibody");
   physics_dt_ = rig.world->getSolverInfo().m_timeStep;
+  // Adds a joint constraint to the world; the controller owns it.
+  auto own = [&](auto* c) {
+    c->finalizeMultiDof();  // allocates the impulse storage, so torques can be read before a step
+    rig.world->addMultiBodyConstraint(c);
+    owned_.push_back(c);
+    return c;
+  };
   auto motor = [&](int link, double max_torque, double brake_torque) {
     auto* m = new DriveMotor(rig.multibody, link, max_torque * physics_dt_);
     m->setBrakeImpulse(brake_torque * physics_dt_);
-    m->finalizeMultiDof();  // allocates the impulse storage, so torques can be read before a step
-    rig.world->addMultiBodyConstraint(m);
-    owned_.push_back(m);
-    return m;
+    return own(m);
   };
   for (const FingerRig& fr : rig.fingers) {
     Finger f;
@@ -107,12 +114,7 @@ FingerController::FingerController(const HandArmRig& rig, const FingerControlPar
     f.coupling_max_impulse = fr.coupling ? fr.coupling->getMaxAppliedImpulse() : 0.0;
     if (params.worm_hold_torque_nm > 0.0) {
       auto lock = [&](int link) {
-        auto* l = new WormLock(rig.multibody, link, params.worm_slip_rad);
-        l->finalizeMultiDof();
-        l->release();
-        rig.world->addMultiBodyConstraint(l);
-        owned_.push_back(l);
-        return l;
+        return own(new WormLock(rig.multibody, link, params.worm_hold_torque_nm * physics_dt_, params.position_gain_per_s, params.worm_slip_rad));
       };
       f.inner_lock = lock(fr.inner_link);
       f.outer_lock = lock(fr.outer_link);
@@ -306,13 +308,12 @@ void FingerController::update(double dt_s) {
       // The worm gear sits on the joint the motor drives; the other one is held otherwise (the
       // inner link after a breakaway by the TorqueSwitch, the outer link while coupled by the
       // coupling).
-      const double hold_impulse = params_.worm_hold_torque_nm * physics_dt_;
       if (outer_driven) {
         f.inner_lock->release();
-        f.outer_lock->drive(f.outer_velocity, qo, gain, hold_impulse);
+        f.outer_lock->drive(f.outer_velocity, qo);
       } else {
         f.outer_lock->release();
-        f.inner_lock->drive(f.inner_velocity, q, gain, hold_impulse);
+        f.inner_lock->drive(f.inner_velocity, q);
       }
     }
     // Flags.
