@@ -8,6 +8,7 @@ add_library(grasplab SHARED
   src/model.cpp
   src/package_resolver.cpp
   src/random.cpp
+  src/resting_poses.cpp
   src/rig.cpp
   src/arm_control.cpp
   src/finger_control.cpp

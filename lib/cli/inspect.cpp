@@ -5,6 +5,7 @@
 
 #include "commands.hpp"
 #include "grasplab/assets.hpp"
+#include "grasplab/resting_poses.hpp"
 #include "grasplab/urdf_loader.hpp"
 
 namespace grasplab::cli {
@@ -62,11 +63,49 @@ nlohmann::json toJson(const RobotModel& m) {
     frames.push_back({{"name", f.name}, {"link", m.links[static_cast<std::size_t>(f.link)].name}, {"origin", pose(f.in_link)}});
   nlohmann::json poses = nlohmann::json::array();
   for (const NaturalPose& p : m.natural_poses) poses.push_back({{"name", p.name}, {"on_surface", pose(p.on_surface)}});
+  nlohmann::json resting = nlohmann::json::array();
+  if (m.dof() == 0)
+    for (const RestingPose& r : computeRestingPoses(m))
+      resting.push_back({{"name", r.pose.name},
+                         {"on_surface", pose(r.pose.on_surface)},
+                         {"probability", r.probability},
+                         {"com_height_m", r.com_height_m},
+                         {"tipping_margin_m", r.tipping_margin_m}});
   return {{"name", m.name},          {"source", m.source_file},
           {"links", links},          {"joints", joints},
           {"frames", frames},        {"natural_poses", poses},
+          {"computed_resting_poses", resting},
           {"dof", m.dof()},          {"independent_dof", m.independentDof()},
           {"total_mass_kg", m.totalMass()}};
+}
+
+// Declared natural poses, and for a body without joints the resting poses computed from its
+// collision geometry (what a study uses when none is declared).
+void printPoses(const RobotModel& m) {
+  auto rpy = [](const btTransform& t) {
+    btScalar r, p, y;
+    t.getBasis().getEulerZYX(y, p, r);
+    return btVector3(r, p, y);
+  };
+  if (!m.natural_poses.empty()) {
+    std::cout << "\nnatural poses (declared)        xyz m, rpy rad\n";
+    for (const NaturalPose& p : m.natural_poses) {
+      const btVector3 o = p.on_surface.getOrigin(), a = rpy(p.on_surface);
+      std::cout << "  " << std::left << std::setw(28) << p.name << std::right << std::setprecision(4) << o.x() << ' ' << o.y()
+                << ' ' << o.z() << "   " << a.x() << ' ' << a.y() << ' ' << a.z() << '\n';
+    }
+  }
+  if (m.dof() != 0) return;
+  const std::vector<RestingPose> resting = computeRestingPoses(m);
+  std::cout << "\nresting poses (computed from the collision geometry" << (m.natural_poses.empty() ? "; used by studies" : "")
+            << ")\n  name      probability  com height m  tipping margin m  xyz m, rpy rad\n";
+  for (const RestingPose& r : resting) {
+    const btVector3 o = r.pose.on_surface.getOrigin(), a = rpy(r.pose.on_surface);
+    std::cout << "  " << std::left << std::setw(10) << r.pose.name << std::right << std::setprecision(3) << std::setw(11)
+              << r.probability << std::setprecision(4) << std::setw(14) << r.com_height_m << std::setw(18) << r.tipping_margin_m
+              << "  " << o.x() << ' ' << o.y() << ' ' << o.z() << "   " << a.x() << ' ' << a.y() << ' ' << a.z() << '\n';
+  }
+  if (resting.empty()) std::cout << "  none (no collision geometry with volume)\n";
 }
 
 void printText(const RobotModel& m) {
@@ -101,6 +140,7 @@ void printText(const RobotModel& m) {
     for (const Frame& f : m.frames) std::cout << ' ' << f.name;
     std::cout << '\n';
   }
+  printPoses(m);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 
 #include "commands.hpp"
 #include "grasplab/assets.hpp"
+#include "grasplab/resting_poses.hpp"
 #include "grasplab/scene.hpp"
 #include "grasplab/urdf_loader.hpp"
 #include "grasplab/world.hpp"
@@ -28,7 +29,11 @@ Action addSmoke(CLI::App& app, const CommonOptions& common) {
               << "max speed m/s" << std::setw(16) << "penetration mm" << '\n';
     int failures = 0;
     for (const fs::path& path : objects) {
-      const auto object = loadUrdfFile(path.string(), options);
+      const auto object = withRestingPoses(loadUrdfFile(path.string(), options));
+      if (object->natural_poses.empty()) {
+        std::cout << std::left << std::setw(14) << object->name << "  skipped: no natural pose and no collision geometry to rest on\n";
+        continue;
+      }
       World world(PhysicsSettings{}, options.materials);
       world.addBody(table, btTransform::getIdentity(), BodyOptions{"table", true, false});
       const btTransform rest = restingPose(*object, 0, btTransform::getIdentity());

@@ -71,6 +71,7 @@ Action addValidate(CLI::App& app, const CommonOptions& common) {
     for (const Condition& c : conditions) trials += c.trials;
     std::cout << cmd->file << ": valid: study '" << spec.name << "', " << conditions.size() << " conditions, " << trials
               << " trials\n";
+    for (const std::string& note : study.notes) std::cout << "  note: " << note << '\n';
     return 0;
   };
 }
@@ -100,6 +101,7 @@ Action addRun(CLI::App& app, const CommonOptions& common) {
     }
     const PluginRegistry plugins(PluginRegistry::defaultDirectories());
     const CompiledStudy study = compileStudy(spec, plugins);
+    for (const std::string& note : study.notes) std::cerr << "note: " << note << '\n';
 
     StudyOptions options;
     options.out_dir = cmd->out;

@@ -16,6 +16,7 @@
 #include <stdexcept>
 
 #include "grasplab/launch.hpp"
+#include "grasplab/scene.hpp"
 
 namespace grasplab {
 
@@ -266,7 +267,7 @@ struct GeometricGraspPlanner::Impl {
       object_links.push_back(ObjectLink{pose[l], piecesOf(object.links[l])});
     }
     com_in_root = object.links.front().inertial.principal_frame.getOrigin();
-    site = object.grasp_sites.empty() ? btTransform(btQuaternion::getIdentity(), com_in_root) : object.grasp_sites.front().in_link;
+    site = graspSiteInLink(object);
     object_radius = 0.0;
     for (const ObjectLink& ol : object_links)
       for (const Piece& p : ol.pieces) {

@@ -1,5 +1,7 @@
 #include "grasplab/scene.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <stdexcept>
 
 #include "grasplab/world.hpp"
@@ -24,14 +26,27 @@ btTransform restingPose(const RobotModel& object, int pose_index, const btTransf
   return surface_world * on_surface;
 }
 
-btTransform graspFrame(const Body& object) {
-  const RobotModel& m = object.model();
-  const btTransform root = object.rootPose();
-  if (!m.grasp_sites.empty()) return root * m.grasp_sites.front().in_link;
-  btTransform t = root;
-  t.setOrigin(root * m.links.front().inertial.principal_frame.getOrigin());
-  return t;
+btTransform graspSiteInLink(const RobotModel& object) {
+  if (!object.grasp_sites.empty()) return object.grasp_sites.front().in_link;
+  const Inertial& inertial = object.links.front().inertial;
+  btTransform site(btQuaternion::getIdentity(), inertial.principal_frame.getOrigin());
+  const btVector3& moments = inertial.principal_moments;
+  int least = 0;
+  for (int i = 1; i < 3; ++i)
+    if (moments[i] < moments[least]) least = i;
+  // A tie for the least moment leaves no long axis (a sphere, a cube, a disc's plane).
+  for (int i = 0; i < 3; ++i)
+    if (i != least && moments[i] <= moments[least] * (1.0 + 1e-6)) return site;
+  btVector3 axis = inertial.principal_frame.getBasis().getColumn(least).normalized();
+  if (axis.x() < 0.0) axis = -axis;
+  if (axis.x() > 1.0 - 1e-12) return site;  // link x is the long axis
+  const btVector3 x(1, 0, 0), turn = x.cross(axis);
+  site.setRotation(turn.length2() > 1e-24 ? btQuaternion(turn.normalized(), std::acos(std::clamp(axis.x(), -1.0, 1.0)))
+                                          : btQuaternion(btVector3(0, 0, 1), M_PI));
+  return site;
 }
+
+btTransform graspFrame(const Body& object) { return object.rootPose() * graspSiteInLink(object.model()); }
 
 btTransform supportSurfaceFrame(const Body& body, int index) {
   const RobotModel& m = body.model();

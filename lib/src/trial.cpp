@@ -7,13 +7,16 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <iomanip>
 #include <set>
+#include <sstream>
 
 #include "grasplab/assets.hpp"
 #include "grasplab/ground_truth.hpp"
 #include "grasplab/hand_kinematics.hpp"
 #include "grasplab/launch.hpp"
 #include "grasplab/random.hpp"
+#include "grasplab/resting_poses.hpp"
 #include "grasplab/rig.hpp"
 #include "grasplab/robot_session.hpp"
 #include "grasplab/scene.hpp"
@@ -260,14 +263,22 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
   for (const ObjectSpec& o : spec.objects) {
     const SourceLocation where = specLocation(spec, o.where, "objects." + o.name);
     if (!object_names.insert(o.name).second) problems.add(where, "object '" + o.name + "' is defined twice");
-    auto model = loadAsset(o.asset, where);
+    // No declared natural pose: it rests as its collision geometry does (resting_poses.hpp).
+    std::vector<RestingPose> computed;
+    auto model = withRestingPoses(loadAsset(o.asset, where), &computed);
+    if (!computed.empty()) {
+      std::ostringstream note;
+      note << "objects." << o.name << ": '" << o.asset << "' declares no <grasplab><natural_pose>; resting poses computed from its collision geometry:";
+      for (const RestingPose& r : computed) note << ' ' << r.pose.name << " (" << std::fixed << std::setprecision(1) << 100.0 * r.probability << "%)";
+      out.notes.push_back(note.str());
+    }
     out.objects.push_back(model);
     if (!model) continue;
     if (o.natural_poses.empty()) problems.add(where, "natural_poses must list at least one pose");
     for (int p : o.natural_poses)
       if (p < 0 || p >= static_cast<int>(model->natural_poses.size()))
         problems.add(where, "natural pose " + std::to_string(p) + " does not exist: '" + o.asset + "' declares " +
-                                std::to_string(model->natural_poses.size()) + " (<grasplab><natural_pose>)");
+                                std::to_string(model->natural_poses.size()) + " (<grasplab><natural_pose>, or computed from its collision geometry)");
     if (o.trials < 0 || o.trials > 1000000) problems.add(where, "trials must be in [1, 1000000]");
   }
 
@@ -472,9 +483,7 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
   session.setPreshape(HandPreshape{preshape.spread_rad, preshape.inner_rad});
 
   // --- Launch: above the perceived grasp frame, fingertip plane parallel to the perceived table.
-  const btTransform site_local = object_model.grasp_sites.empty()
-                                     ? btTransform(btQuaternion::getIdentity(), object_model.links.front().inertial.principal_frame.getOrigin())
-                                     : object_model.grasp_sites.front().in_link;
+  const btTransform site_local = graspSiteInLink(object_model);
   const btTransform perceived_site = perceived_object * site_local;
   const double launch_tilt = launch_rng.uniform(spec.launch.tilt_rad[0], spec.launch.tilt_rad[1]);
   const double launch_axis_angle = launch_rng.uniform(0.0, 2.0 * M_PI);

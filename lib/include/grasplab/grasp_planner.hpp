@@ -132,7 +132,7 @@ class GeometricGraspPlanner {
   HandConfiguration coupledConfiguration(double spread_rad, const std::array<double, 3>& inner_rad) const;
   // Fingertip centres (the rig's tip frames) in the palm frame for a configuration, m.
   std::array<btVector3, 3> fingertipsInPalm(const HandConfiguration& q) const;
-  // The object's grasp site (its first <grasp_site>, else the centre of mass) in its root link frame.
+  // The object's grasp site in its root link frame (graspSiteInLink, scene.hpp).
   const btTransform& graspSite() const;
 
  private:

@@ -15,8 +15,14 @@ class Body;
 // Throws std::out_of_range for a missing pose.
 btTransform restingPose(const RobotModel& object, int pose_index, const btTransform& surface_world);
 
-// Where to centre a grasp on an object, in the world: its first grasp site, or else its root
-// link's frame moved to the centre of mass.
+// Where to centre a grasp on an object, in its root link frame: its first <grasp_site>, or else
+// a frame at the root link's centre of mass whose x axis is the object's long axis (the root
+// link's principal axis of least inertia, signed toward link +x). That is the link frame's own
+// orientation when link x is the long axis or no axis is longest (a sphere), so objects
+// modelled along x keep it; an object modelled along y or z is still grasped across its length.
+btTransform graspSiteInLink(const RobotModel& object);
+
+// The same in the world.
 btTransform graspFrame(const Body& object);
 
 // Frame (origin on the surface, z along the outward normal, x as close to the link's x as the

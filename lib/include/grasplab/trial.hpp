@@ -38,6 +38,9 @@ struct CompiledStudy {
   // GRASPLAB_SENSE_GRASP_PLANNER, and use its hand and object geometry to keep the launch above
   // the perceived object (launch.clearance_m).
   std::vector<std::shared_ptr<const GeometricGraspPlanner>> planners;
+  // What compiling decided that the descriptor did not say (for example the resting poses
+  // computed for an object whose URDF declares none), one line each, for `validate` and `run`.
+  std::vector<std::string> notes;
 };
 
 // Loads and checks everything; throws InputError listing every problem (file and location).

@@ -1,0 +1,332 @@
+#include "grasplab/resting_poses.hpp"
+
+#include <LinearMath/btConvexHullComputer.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+
+namespace grasplab {
+namespace {
+
+// Points on every collision shape's surface in the root link frame (for the hull's faces), and
+// the shapes themselves (for exact support planes: a face of sampled points on a cylinder or a
+// sphere lies a little inside it, and hull points are stored shrunk by their margin).
+struct SurfacePoints {
+  std::vector<btVector3> points;
+  std::vector<std::pair<const CollisionShape*, btTransform>> shapes;  // shape, its frame in the root link frame
+  void add(const btVector3& p) { points.push_back(p); }
+  // Largest p . n over the shapes' true surfaces (m), n a unit vector in the root link frame.
+  double support(const btVector3& n) const {
+    double best = -std::numeric_limits<double>::infinity();
+    for (const auto& [s, t] : shapes) {
+      const btVector3 local = t.getBasis().transpose() * n;  // n in the shape frame
+      double reach = 0.0;
+      switch (s->kind) {
+        case ShapeKind::Box:
+          reach = 0.5 * (std::fabs(local.x()) * s->box_size.x() + std::fabs(local.y()) * s->box_size.y() +
+                         std::fabs(local.z()) * s->box_size.z());
+          break;
+        case ShapeKind::Cylinder:
+          reach = s->radius_m * std::hypot(local.x(), local.y()) + 0.5 * s->length_m * std::fabs(local.z());
+          break;
+        case ShapeKind::Sphere: reach = s->radius_m; break;
+        case ShapeKind::ConvexHull: {
+          reach = -std::numeric_limits<double>::infinity();
+          for (const btVector3& p : s->hull_points) reach = std::max<double>(reach, p.dot(local));
+          reach += s->margin_m;
+          break;
+        }
+      }
+      best = std::max(best, t.getOrigin().dot(n) + reach);
+    }
+    return best;
+  }
+};
+
+std::vector<btTransform> linkFramesAtZero(const RobotModel& m) {
+  std::vector<btTransform> frames(m.links.size(), btTransform::getIdentity());
+  for (std::size_t i = 1; i < m.links.size(); ++i) {
+    const Joint& j = m.joints[i - 1];
+    frames[i] = frames[static_cast<std::size_t>(j.parent_link)] * j.origin;
+  }
+  return frames;
+}
+
+SurfacePoints samplePoints(const RobotModel& m, const std::vector<btTransform>& frames, int segments) {
+  SurfacePoints out;
+  const int n = std::max(8, segments);
+  for (std::size_t i = 0; i < m.links.size(); ++i) {
+    for (const CollisionShape& s : m.links[i].collisions) {
+      const btTransform t = frames[i] * s.origin_in_link;
+      out.shapes.emplace_back(&s, t);
+      switch (s.kind) {
+        case ShapeKind::Box: {
+          const btVector3 h = s.box_size * 0.5;
+          for (int k = 0; k < 8; ++k)
+            out.add(t * btVector3((k & 1) ? h.x() : -h.x(), (k & 2) ? h.y() : -h.y(), (k & 4) ? h.z() : -h.z()));
+          break;
+        }
+        case ShapeKind::Cylinder:
+          // Rim points half a segment off the shape's x axis, so that a side facet faces each of
+          // the shape's -x, +-y, ... directions exactly (n divisible by 4).
+          for (int k = 0; k < n; ++k) {
+            const double a = (k + 0.5) * 2.0 * M_PI / n;
+            for (double z : {-0.5 * s.length_m, 0.5 * s.length_m})
+              out.add(t * btVector3(s.radius_m * std::cos(a), s.radius_m * std::sin(a), z));
+          }
+          break;
+        case ShapeKind::Sphere: {
+          // Latitude circles half a ring off the poles: flat caps face the shape's +-z.
+          const int rings = n / 2;
+          for (int r = 0; r < rings; ++r) {
+            const double polar = M_PI * (r + 0.5) / rings;
+            for (int k = 0; k < n; ++k) {
+              const double a = (k + 0.5) * 2.0 * M_PI / n;
+              out.add(t * btVector3(s.radius_m * std::sin(polar) * std::cos(a), s.radius_m * std::sin(polar) * std::sin(a),
+                                    s.radius_m * std::cos(polar)));
+            }
+          }
+          break;
+        }
+        case ShapeKind::ConvexHull:
+          for (const btVector3& p : s.hull_points) out.add(t * p);
+          break;
+      }
+    }
+  }
+  return out;
+}
+
+btVector3 centreOfMass(const RobotModel& m, const std::vector<btTransform>& frames) {
+  btVector3 sum(0, 0, 0);
+  double mass = 0.0;
+  for (std::size_t i = 0; i < m.links.size(); ++i) {
+    sum += m.links[i].inertial.mass_kg * (frames[i] * m.links[i].inertial.principal_frame.getOrigin());
+    mass += m.links[i].inertial.mass_kg;
+  }
+  return mass > 0.0 ? sum / mass : sum;
+}
+
+// Solid angle (sr) of the triangle (a, b, c) seen from the origin (Van Oosterom and Strackee 1983).
+double solidAngle(const btVector3& a, const btVector3& b, const btVector3& c) {
+  const double la = a.length(), lb = b.length(), lc = c.length();
+  const double numerator = std::fabs(a.dot(b.cross(c)));
+  const double denominator = la * lb * lc + a.dot(b) * lc + a.dot(c) * lb + b.dot(c) * la;
+  return 2.0 * std::atan2(numerator, denominator);
+}
+
+// A face of the hull as it rests: the hull's coplanar polygons merged (its exact arithmetic
+// splits a flat cap of rounded samples into slivers a few microradians apart).
+struct Face {
+  btVector3 normal{0, 0, 1};   // outward, unit, link frame
+  std::vector<int> neighbours; // the face across each boundary edge
+  double height_m = 0.0;       // centre of mass above the face's plane
+  double margin_m = 0.0;       // smallest signed distance of the centre of mass's projection inside the boundary
+  int topples_to = -1;         // the face across the edge it lies furthest beyond (or nearest inside)
+  double solid_angle = 0.0;    // sr, seen from the centre of mass
+  bool stable = false;
+};
+
+int findRoot(std::vector<int>& parent, int i) {
+  while (parent[static_cast<std::size_t>(i)] != i) i = parent[static_cast<std::size_t>(i)] = parent[static_cast<std::size_t>(parent[static_cast<std::size_t>(i)])];
+  return i;
+}
+
+}  // namespace
+
+std::vector<RestingPose> computeRestingPoses(const RobotModel& object, const RestingPoseOptions& options) {
+  const std::vector<btTransform> frames = linkFramesAtZero(object);
+  const SurfacePoints surface = samplePoints(object, frames, options.curve_segments);
+  if (surface.points.size() < 4) return {};
+  std::vector<double> coords;
+  coords.reserve(3 * surface.points.size());
+  for (const btVector3& p : surface.points) coords.insert(coords.end(), {p.x(), p.y(), p.z()});
+  btConvexHullComputer hull;
+  hull.compute(coords.data(), 3 * sizeof(double), static_cast<int>(surface.points.size()), 0.0, 0.0);
+  if (hull.vertices.size() < 4 || hull.faces.size() < 4) return {};  // flat or degenerate: no faces to rest on
+
+  // The hull's vertices as given (its own are rounded to its integer grid, which tilts the
+  // faces of a long object by microradians).
+  std::vector<btVector3> vertex(static_cast<std::size_t>(hull.vertices.size()));
+  for (int i = 0; i < hull.vertices.size(); ++i) vertex[static_cast<std::size_t>(i)] = surface.points[static_cast<std::size_t>(hull.original_vertex_index[i])];
+  const btVector3 com = centreOfMass(object, frames);
+  btVector3 hull_centre(0, 0, 0);
+  for (const btVector3& v : vertex) hull_centre += v;
+  hull_centre /= static_cast<double>(vertex.size());
+
+  // The hull's polygons: vertex loops, the face each edge bounds, outward normals.
+  const int polygon_count = hull.faces.size();
+  std::vector<std::vector<int>> loops(static_cast<std::size_t>(polygon_count)), loop_edges(loops.size());
+  std::vector<btVector3> newell(loops.size(), btVector3(0, 0, 0));
+  std::vector<double> winding(loops.size(), 1.0);
+  std::vector<int> polygon_of_edge(static_cast<std::size_t>(hull.edges.size()), -1);
+  auto edgeIndex = [&](const btConvexHullComputer::Edge* e) { return static_cast<int>(e - &hull.edges[0]); };
+  for (int f = 0; f < polygon_count; ++f) {
+    const std::size_t fi = static_cast<std::size_t>(f);
+    const btConvexHullComputer::Edge* start = &hull.edges[hull.faces[f]];
+    const btConvexHullComputer::Edge* e = start;
+    do {  // loops[f][k] is the source of loop_edges[f][k], loops[f][k + 1] its target
+      loops[fi].push_back(e->getSourceVertex());
+      loop_edges[fi].push_back(edgeIndex(e));
+      polygon_of_edge[static_cast<std::size_t>(edgeIndex(e))] = f;
+      e = e->getNextEdgeOfFace();
+    } while (e != start && loops[fi].size() <= static_cast<std::size_t>(hull.vertices.size()));
+    btVector3 centroid(0, 0, 0);
+    for (std::size_t k = 0; k < loops[fi].size(); ++k) {
+      newell[fi] += vertex[static_cast<std::size_t>(loops[fi][k])].cross(vertex[static_cast<std::size_t>(loops[fi][(k + 1) % loops[fi].size()])]);
+      centroid += vertex[static_cast<std::size_t>(loops[fi][k])];
+    }
+    centroid /= static_cast<double>(loops[fi].size());
+    // Newell's vector follows the loop's turn; `winding` makes the edge test inward-positive.
+    if (newell[fi].dot(centroid - hull_centre) < 0.0) newell[fi] = -newell[fi], winding[fi] = -1.0;
+  }
+  auto across = [&](int edge) { return polygon_of_edge[static_cast<std::size_t>(edgeIndex(hull.edges[edge].getReverseEdge()))]; };
+
+  // Coplanar neighbours (normals within about 1e-5 rad) are one face.
+  std::vector<int> group(static_cast<std::size_t>(polygon_count));
+  std::iota(group.begin(), group.end(), 0);
+  for (int f = 0; f < polygon_count; ++f) {
+    const btVector3& nf = newell[static_cast<std::size_t>(f)];
+    if (nf.length2() < 1e-30) continue;
+    for (int e : loop_edges[static_cast<std::size_t>(f)]) {
+      const int g = across(e);
+      const btVector3& ng = newell[static_cast<std::size_t>(g)];
+      if (g >= 0 && ng.length2() >= 1e-30 && nf.normalized().dot(ng.normalized()) > 1.0 - 1e-10)
+        group[static_cast<std::size_t>(findRoot(group, f))] = findRoot(group, g);
+    }
+  }
+  std::vector<int> face_of_polygon(static_cast<std::size_t>(polygon_count), -1);
+  int face_count = 0;
+  for (int f = 0; f < polygon_count; ++f) {
+    const int root = findRoot(group, f);
+    if (face_of_polygon[static_cast<std::size_t>(root)] < 0) face_of_polygon[static_cast<std::size_t>(root)] = face_count++;
+    face_of_polygon[static_cast<std::size_t>(f)] = face_of_polygon[static_cast<std::size_t>(root)];
+  }
+  std::vector<Face> faces(static_cast<std::size_t>(face_count));
+  std::vector<btVector3> summed(faces.size(), btVector3(0, 0, 0));
+  for (int f = 0; f < polygon_count; ++f) summed[static_cast<std::size_t>(face_of_polygon[static_cast<std::size_t>(f)])] += newell[static_cast<std::size_t>(f)];
+  for (int k = 0; k < face_count; ++k) {
+    Face& face = faces[static_cast<std::size_t>(k)];
+    face.normal = summed[static_cast<std::size_t>(k)].length2() > 1e-30 ? summed[static_cast<std::size_t>(k)].normalized() : btVector3(0, 0, 1);
+    face.height_m = surface.support(face.normal) - com.dot(face.normal);
+    face.margin_m = std::numeric_limits<double>::infinity();
+  }
+  for (int f = 0; f < polygon_count; ++f) {
+    const std::size_t fi = static_cast<std::size_t>(f);
+    Face& face = faces[static_cast<std::size_t>(face_of_polygon[fi])];
+    const std::vector<int>& loop = loops[fi];
+    for (std::size_t k = 1; k + 1 < loop.size(); ++k)
+      face.solid_angle += solidAngle(vertex[static_cast<std::size_t>(loop[0])] - com, vertex[static_cast<std::size_t>(loop[k])] - com, vertex[static_cast<std::size_t>(loop[k + 1])] - com);
+    for (std::size_t k = 0; k < loop.size(); ++k) {
+      const int other = across(loop_edges[fi][k]);
+      const int other_face = other < 0 ? -1 : face_of_polygon[static_cast<std::size_t>(other)];
+      if (other_face == face_of_polygon[fi]) continue;  // inside the merged face
+      face.neighbours.push_back(other_face);
+      const btVector3& a = vertex[static_cast<std::size_t>(loop[k])];
+      const btVector3& b = vertex[static_cast<std::size_t>(loop[(k + 1) % loop.size()])];
+      const double length = (b - a).length();
+      if (length < 1e-12) continue;
+      const double inside = winding[fi] * (b - a).cross(com - a).dot(face.normal) / length;
+      if (inside < face.margin_m) face.margin_m = inside, face.topples_to = other_face;
+    }
+  }
+  for (Face& face : faces) face.stable = face.margin_m > 1e-7 && face.height_m > 0.0;
+
+  // The stable face each face's share of directions ends on: an unstable face topples over its
+  // worst edge onto the face across it (the centre of mass falls with each step, so no cycle;
+  // a numerically stuck walk gives its share to the lowest stable face).
+  int lowest_stable = -1;
+  for (int f = 0; f < face_count; ++f)
+    if (faces[static_cast<std::size_t>(f)].stable &&
+        (lowest_stable < 0 || faces[static_cast<std::size_t>(f)].height_m < faces[static_cast<std::size_t>(lowest_stable)].height_m))
+      lowest_stable = f;
+  if (lowest_stable < 0) return {};
+  std::vector<double> share(static_cast<std::size_t>(face_count));
+  for (int f = 0; f < face_count; ++f) {
+    int at = f;
+    for (int step = 0; step <= face_count && !faces[static_cast<std::size_t>(at)].stable; ++step) {
+      const int next = faces[static_cast<std::size_t>(at)].topples_to;
+      at = next < 0 ? lowest_stable : next;
+    }
+    if (!faces[static_cast<std::size_t>(at)].stable) at = lowest_stable;
+    share[static_cast<std::size_t>(at)] += faces[static_cast<std::size_t>(f)].solid_angle;
+  }
+
+  // Stable faces joined by adjacent faces at the same height rest the same way (a curved side's
+  // facets, with the slivers between them where the shapes' samples do not line up).
+  std::vector<int> parent(static_cast<std::size_t>(face_count));
+  std::iota(parent.begin(), parent.end(), 0);
+  for (int f = 0; f < face_count; ++f) {
+    const Face& face = faces[static_cast<std::size_t>(f)];
+    for (int g : face.neighbours) {
+      if (g < 0) continue;
+      if (std::fabs(faces[static_cast<std::size_t>(g)].height_m - face.height_m) > options.same_height_m) continue;
+      parent[static_cast<std::size_t>(findRoot(parent, f))] = findRoot(parent, g);
+    }
+  }
+  struct Family {
+    int representative = -1;
+    double share = 0.0;
+  };
+  std::vector<Family> families(static_cast<std::size_t>(face_count));
+  const btVector3 down(0, 0, -1);
+  double total = 0.0;
+  for (int f = 0; f < face_count; ++f) {
+    total += share[static_cast<std::size_t>(f)];
+    if (!faces[static_cast<std::size_t>(f)].stable) continue;
+    Family& family = families[static_cast<std::size_t>(findRoot(parent, f))];
+    family.share += share[static_cast<std::size_t>(f)];
+    if (family.representative < 0 ||
+        faces[static_cast<std::size_t>(f)].normal.dot(down) > faces[static_cast<std::size_t>(family.representative)].normal.dot(down) + 1e-12)
+      family.representative = f;
+  }
+  std::vector<Family> kept;
+  for (const Family& family : families)
+    if (family.representative >= 0) kept.push_back(family);
+  // The most likely first; poses as likely as each other (to rounding: a symmetric object's two
+  // sides) by the smaller turn from the link frame as modelled, then the lower centre of mass.
+  std::stable_sort(kept.begin(), kept.end(), [&](const Family& a, const Family& b) {
+    if (std::fabs(a.share - b.share) > 1e-9 * total) return a.share > b.share;
+    const Face& fa = faces[static_cast<std::size_t>(a.representative)];
+    const Face& fb = faces[static_cast<std::size_t>(b.representative)];
+    if (std::fabs(fa.normal.dot(down) - fb.normal.dot(down)) > 1e-9) return fa.normal.dot(down) > fb.normal.dot(down);
+    return fa.height_m < fb.height_m;
+  });
+
+  std::vector<RestingPose> out;
+  for (const Family& family : kept) {
+    const double probability = total > 0.0 ? family.share / total : 0.0;
+    if (!out.empty() && (probability < options.min_probability || static_cast<int>(out.size()) >= options.max_poses)) break;
+    const Face& face = faces[static_cast<std::size_t>(family.representative)];
+    // The rotation taking the face's outward normal to the surface frame's -z by the shortest arc.
+    const double c = std::clamp(face.normal.dot(down), -1.0, 1.0);
+    btQuaternion rotation = btQuaternion::getIdentity();
+    if (c < 1.0 - 1e-12) {
+      const btVector3 axis = face.normal.cross(down);
+      rotation = axis.length2() > 1e-24 ? btQuaternion(axis.normalized(), std::acos(c)) : btQuaternion(btVector3(1, 0, 0), M_PI);
+    }
+    const btVector3 com_on_surface = btTransform(rotation) * com;
+    RestingPose pose;
+    pose.pose.name = "rest_" + std::to_string(out.size());
+    pose.pose.on_surface = btTransform(rotation, btVector3(-com_on_surface.x(), -com_on_surface.y(), face.height_m - com_on_surface.z()));
+    pose.probability = probability;
+    pose.com_height_m = face.height_m;
+    pose.tipping_margin_m = face.margin_m;
+    out.push_back(pose);
+  }
+  return out;
+}
+
+std::shared_ptr<const RobotModel> withRestingPoses(std::shared_ptr<const RobotModel> object, std::vector<RestingPose>* computed) {
+  if (!object || !object->natural_poses.empty()) return object;
+  std::vector<RestingPose> poses = computeRestingPoses(*object);
+  if (computed) *computed = poses;
+  if (poses.empty()) return object;
+  auto posed = std::make_shared<RobotModel>(*object);
+  for (const RestingPose& r : poses) posed->natural_poses.push_back(r.pose);
+  return posed;
+}
+
+}  // namespace grasplab
