@@ -424,27 +424,30 @@ steps = [{ plugin = "compliant_landing", role = "landing" }]
 namespace grasplab {
 namespace {
 
-// An object URDF with no <grasplab> block (a dataset's, a user's) rests in the poses its
-// collision geometry gives (resting_poses.hpp), is grasped about its long axis, and says so.
-TEST(Study, AnObjectWithoutDeclaredPosesRestsAsItsGeometryDoes) {
+// An object URDF with no <grasplab> block (a dataset's, a user's), kept beside the user's
+// descriptor rather than in the asset directory: found there, rested in the poses its collision
+// geometry gives (resting_poses.hpp), grasped about its long axis, and noted.
+TEST(Study, AnObjectBesideTheDescriptorWithoutDeclaredPosesRestsAsItsGeometryDoes) {
   namespace fs = std::filesystem;
-  const fs::path assets = fs::path(::testing::TempDir()) / "grasplab_plain_object_assets";
-  fs::remove_all(assets);
-  fs::copy(test::assetPath(""), assets, fs::copy_options::recursive);
+  const fs::path folder = fs::path(::testing::TempDir()) / "grasplab_plain_object_study";
+  fs::remove_all(folder);
+  fs::create_directories(folder / "things");
   {
-    std::ofstream urdf(assets / "objects" / "eraser.urdf");
+    std::ofstream urdf(folder / "things" / "eraser.urdf");
     urdf << R"(<robot name="eraser"><link name="eraser">
   <inertial><mass value="0.08"/><inertia ixx="6e-6" ixy="0" ixz="0" iyy="2.5e-5" iyz="0" izz="2.8e-5"/></inertial>
   <collision><geometry><box size="0.06 0.025 0.015"/></geometry></collision></link></robot>)";
-  }
-  ExperimentSpec spec = parseExperiment(R"toml(
+    std::ofstream descriptor(folder / "plain.toml");
+    descriptor << R"toml(
 [study]
 name = "plain"
 seed = 3
 trials_per_condition = 1
 [objects.eraser]
-asset = "objects/eraser.urdf"
+asset = "things/eraser.urdf"
 natural_poses = [0, 2]
+[objects.pen]
+asset = "objects/pen.urdf"
 [preshapes.cup]
 inner_rad = [1.0, 1.0, 1.0]
 [methods.compliant]
@@ -453,21 +456,25 @@ steps = [
   { plugin = "compliant_grasp", role = "grasp", time_budget_s = 15, parameters = { mode = "pinch" } },
   { plugin = "lift_transport", role = "lift", time_budget_s = 20 },
 ]
-)toml",
-                                        "plain.toml");
-  spec.asset_directory = assets.string();
+)toml";
+  }
+  ExperimentSpec spec = loadExperimentFile((folder / "plain.toml").string());
+  spec.asset_directory = test::assetPath("");  // the pen and the robot come from here
   const CompiledStudy study = compileStudy(spec, PluginRegistry({GRASPLAB_BUILT_PLUGIN_DIR}));
-  ASSERT_EQ(study.objects.front()->natural_poses.size(), 6u);  // the box's three pairs of faces
-  EXPECT_EQ(study.objects.front()->natural_poses[2].name, "rest_2");
+  ASSERT_EQ(study.objects.size(), 2u);
+  EXPECT_EQ(study.objects[0]->source_file, fs::weakly_canonical(folder / "things" / "eraser.urdf").string());
+  ASSERT_EQ(study.objects[0]->natural_poses.size(), 6u);  // the box's three pairs of faces
+  EXPECT_EQ(study.objects[0]->natural_poses[2].name, "rest_2");
+  EXPECT_EQ(study.objects[1]->natural_poses.front().name, "lying");  // declared poses stay
   ASSERT_EQ(study.notes.size(), 1u);
-  EXPECT_NE(study.notes.front().find("objects.eraser: 'objects/eraser.urdf' declares no <grasplab><natural_pose>"), std::string::npos);
+  EXPECT_NE(study.notes.front().find("objects.eraser: 'things/eraser.urdf' declares no <grasplab><natural_pose>"), std::string::npos);
   EXPECT_NE(study.notes.front().find("rest_0 (31.3%)"), std::string::npos) << study.notes.front();
   const TrialRecord r = runTrial(study, expandConditions(study).front(), 0);
   EXPECT_EQ(r.touch_order.size(), 5u) << "all three fingers landed: " << r.touch_order;
   // At exact perception the 1.5 cm eraser lying on its largest face is pinched and lifted.
   EXPECT_EQ(r.outcome, "success") << r.reason;
   EXPECT_GT(r.object_rise_m, 0.10);
-  fs::remove_all(assets);
+  fs::remove_all(folder);
 }
 
 TEST(Study, BrokenPrimitivesEndTheirTrialsAndTheStudyGoesOn) {

@@ -54,30 +54,36 @@ SourceLocation specLocation(const ExperimentSpec& spec, const SourceLocation& wh
   return w;
 }
 
-// An asset path from a descriptor, resolved inside `root`; paths that leave it are refused.
-std::string resolveAsset(const std::string& root, const std::string& relative, std::string& problem) {
+// An asset path from a descriptor, resolved inside the first of `roots` (the asset directory,
+// then the descriptor's own folder) that holds it; absolute paths and paths that leave every
+// root are refused, so that a study folder and its assets move together.
+std::string resolveAsset(const std::vector<std::string>& roots, const std::string& relative, std::string& problem) {
   if (relative.empty()) {
     problem = "empty asset path";
     return {};
   }
   const fs::path rel(relative);
   if (rel.is_absolute()) {
-    problem = "asset paths are relative to the asset directory (" + root + "); '" + relative + "' is absolute";
+    problem = "asset paths are relative to the asset directory (" + roots.front() + ")" +
+              (roots.size() > 1 ? " or the descriptor's folder" : "") + "; '" + relative + "' is absolute";
     return {};
   }
-  std::error_code ec;
-  const fs::path base = fs::weakly_canonical(fs::path(root), ec);
-  const fs::path full = fs::weakly_canonical(base / rel, ec);
-  const std::string b = base.string(), f = full.string();
-  if (ec || f.compare(0, b.size(), b) != 0 || (f.size() > b.size() && f[b.size()] != '/')) {
-    problem = "'" + relative + "' leaves the asset directory " + b;
+  std::string inside, searched;
+  for (const std::string& root : roots) {
+    std::error_code ec;
+    const fs::path base = fs::weakly_canonical(fs::path(root), ec);
+    const fs::path full = fs::weakly_canonical(base / rel, ec);
+    const std::string b = base.string(), f = full.string();
+    if (ec || f.compare(0, b.size(), b) != 0 || (f.size() > b.size() && f[b.size()] != '/')) continue;
+    searched += (searched.empty() ? "" : " or ") + b;
+    if (fs::is_regular_file(full, ec)) return f;
+  }
+  if (searched.empty()) {
+    problem = "'" + relative + "' leaves the asset directory " + roots.front() + (roots.size() > 1 ? " and the descriptor's folder " + roots.back() : "");
     return {};
   }
-  if (!fs::is_regular_file(full, ec)) {
-    problem = "asset '" + relative + "' not found in " + b;
-    return {};
-  }
-  return f;
+  problem = "asset '" + relative + "' not found in " + searched;
+  return {};
 }
 
 void addAll(DiagnosticList& problems, const InputError& e) {
@@ -224,12 +230,17 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
     problems.throwIfAny();
   }
   out.asset_directory = assets;
+  // Asset paths resolve in the asset directory first, then in the descriptor's folder (a user's
+  // objects, or robot, beside their study).
+  std::vector<std::string> asset_roots{assets};
+  if (!spec.source_file.empty()) asset_roots.push_back(fs::path(spec.source_file).parent_path().lexically_normal().string());
+  if (asset_roots.size() > 1 && asset_roots.back().empty()) asset_roots.back() = ".";
   UrdfLoadOptions options;
   try {
     options = defaultLoadOptions(assets);
     if (!spec.scene.materials.empty()) {
       std::string why;
-      const std::string path = resolveAsset(assets, spec.scene.materials, why);
+      const std::string path = resolveAsset(asset_roots, spec.scene.materials, why);
       if (path.empty()) problems.add(at("scene.materials"), why);
       else options.materials = MaterialTable::load(path);
     }
@@ -240,7 +251,7 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
   out.materials = options.materials;
   auto loadAsset = [&](const std::string& relative, const SourceLocation& where) -> std::shared_ptr<const RobotModel> {
     std::string why;
-    const std::string path = resolveAsset(assets, relative, why);
+    const std::string path = resolveAsset(asset_roots, relative, why);
     if (path.empty()) {
       problems.add(where, why);
       return nullptr;
@@ -275,10 +286,14 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
     out.objects.push_back(model);
     if (!model) continue;
     if (o.natural_poses.empty()) problems.add(where, "natural_poses must list at least one pose");
-    for (int p : o.natural_poses)
-      if (p < 0 || p >= static_cast<int>(model->natural_poses.size()))
-        problems.add(where, "natural pose " + std::to_string(p) + " does not exist: '" + o.asset + "' declares " +
-                                std::to_string(model->natural_poses.size()) + " (<grasplab><natural_pose>, or computed from its collision geometry)");
+    if (model->natural_poses.empty())
+      problems.add(where, "'" + o.asset + "' declares no <grasplab><natural_pose> and has no collision geometry to rest on");
+    else
+      for (int p : o.natural_poses)
+        if (p < 0 || p >= static_cast<int>(model->natural_poses.size()))
+          problems.add(where, "natural pose " + std::to_string(p) + " does not exist: '" + o.asset + "' " +
+                                  (computed.empty() ? "declares " : "has ") + std::to_string(model->natural_poses.size()) +
+                                  (computed.empty() ? " (<grasplab><natural_pose>)" : " (resting poses computed from its collision geometry)"));
     if (o.trials < 0 || o.trials > 1000000) problems.add(where, "trials must be in [1, 1000000]");
   }
 
