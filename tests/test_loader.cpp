@@ -1,6 +1,7 @@
 // URDF loading: our assets, a third-party-style description, and malformed input.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <regex>
@@ -125,6 +126,50 @@ TEST(Loader, ThirdPartyStyleDescriptionWithPackageUrisAndMillimetreMeshes) {
   // The mimic coupling: right = -left + 0.001.
   b.resetJointPosition("left_finger_joint", 0.01);
   EXPECT_NEAR(b.jointPosition(m->findJoint("right_finger_joint")), -0.009, 1e-12);
+}
+
+// A scanned-style mesh (a 2.2 x 2.2 x 3.5 cm-semi-axis egg, 20,200 vertices, every one on the
+// hull) keeps a collision hull of at most max_hull_vertices that still reaches the surface.
+TEST(Loader, ADenseMeshKeepsABoundedHullThatReachesItsSurface) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::path(::testing::TempDir()) / "grasplab_dense_mesh";
+  fs::create_directories(dir);
+  const double a = 0.035, b = 0.022;
+  {
+    std::ofstream obj(dir / "egg.obj");
+    const int nu = 200, nv = 100;
+    for (int i = 0; i <= nv; ++i)
+      for (int j = 0; j < nu; ++j) {
+        const double th = M_PI * i / nv, ph = 2.0 * M_PI * j / nu;
+        obj << "v " << a * std::cos(th) << ' ' << b * std::sin(th) * std::cos(ph) << ' ' << b * std::sin(th) * std::sin(ph) << '\n';
+      }
+    for (int i = 0; i < nv; ++i)
+      for (int j = 0; j < nu; ++j) {
+        const int p = i * nu + j + 1, q = i * nu + (j + 1) % nu + 1, r = p + nu, t = q + nu;
+        obj << "f " << p << ' ' << r << ' ' << q << "\nf " << q << ' ' << r << ' ' << t << '\n';
+      }
+    std::ofstream urdf(dir / "egg.urdf");
+    urdf << R"(<robot name="egg"><link name="egg"><inertial><mass value="0.06"/>
+<inertia ixx="1.16e-5" ixy="0" ixz="0" iyy="2.05e-5" iyz="0" izz="2.05e-5"/></inertial>
+<collision><geometry><mesh filename="egg.obj"/></geometry></collision></link></robot>)";
+  }
+  const auto m = loadUrdfFile((dir / "egg.urdf").string(), test::options());
+  const CollisionShape& hull = m->links.front().collisions.at(0);
+  EXPECT_LE(hull.hull_points.size(), test::options().max_hull_vertices);
+  EXPECT_GE(hull.hull_points.size(), test::options().max_hull_vertices / 2);
+  // The surface (shrunk hull + margin) along the axes and 24 directions between: inside the
+  // ellipsoid, and within 0.5 mm of it.
+  for (int k = 0; k < 27; ++k) {
+    const btVector3 d = k < 3 ? btVector3(k == 0, k == 1, k == 2)
+                              : btVector3(std::cos(0.7 * k), std::sin(0.7 * k) * std::cos(1.3 * k), std::sin(0.7 * k) * std::sin(1.3 * k)).normalized();
+    double reach = -1.0;
+    for (const btVector3& p : hull.hull_points) reach = std::max<double>(reach, p.dot(d));
+    reach += hull.margin_m;
+    const double exact = std::sqrt(a * a * d.x() * d.x() + b * b * (d.y() * d.y() + d.z() * d.z()));  // the support of the ellipsoid
+    EXPECT_LT(reach, exact + 2e-5) << k;
+    EXPECT_GT(reach, exact - 0.5e-3) << k;
+  }
+  fs::remove_all(dir);
 }
 
 // Every file under tests/bad_inputs/ states the element its error must name on its first line:

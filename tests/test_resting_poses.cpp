@@ -4,6 +4,8 @@
 // object without one (scene.hpp).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "grasplab/resting_poses.hpp"
@@ -160,6 +162,28 @@ TEST(DefaultGraspSite, IsAtTheCentreOfMassAlongTheLongAxis) {
   const btTransform site = graspSiteInLink(*bar);
   EXPECT_NEAR(std::fabs(site.getBasis().getColumn(0).y()), 1.0, 1e-9);
   EXPECT_NEAR(site.getOrigin().y(), 0.01, 1e-12);
+  // Two welded halves of a 10 x 2 x 2 cm, 0.2 kg bar, modelled along y from the first half's
+  // centre: the composite inertia is the whole bar's (m (b^2 + c^2) / 12 about its axis, m (a^2 +
+  // c^2) / 12 across), its centre of mass between the halves, and the site's x along the bar.
+  const std::string half_inertia = "<mass value=\"0.1\"/><inertia ixx=\"2.4166666666666667e-5\" ixy=\"0\" ixz=\"0\" iyy=\"6.666666666666667e-6\" iyz=\"0\" izz=\"2.4166666666666667e-5\"/>";
+  const auto halves = loadUrdfString(
+      "<robot name=\"halves\"><link name=\"a\"><inertial>" + half_inertia + "</inertial><collision><geometry><box size=\"0.02 0.05 0.02\"/></geometry></collision></link>"
+      "<link name=\"b\"><inertial>" + half_inertia + "</inertial><collision><geometry><box size=\"0.02 0.05 0.02\"/></geometry></collision></link>"
+      "<joint name=\"weld\" type=\"fixed\"><parent link=\"a\"/><child link=\"b\"/><origin xyz=\"0 0.05 0\"/></joint></robot>",
+      "halves.urdf", ".", test::options());
+  ASSERT_EQ(halves->links.size(), 2u);
+  const Inertial whole = halves->compositeInertial();
+  EXPECT_NEAR(whole.mass_kg, 0.2, 1e-12);
+  EXPECT_NEAR(whole.principal_frame.getOrigin().y(), 0.025, 1e-12);
+  btVector3 sorted = whole.principal_moments;
+  std::array<double, 3> m{sorted.x(), sorted.y(), sorted.z()};
+  std::sort(m.begin(), m.end());
+  EXPECT_NEAR(m[0], 0.2 * (0.02 * 0.02 + 0.02 * 0.02) / 12.0, 1e-12);
+  EXPECT_NEAR(m[1], 0.2 * (0.1 * 0.1 + 0.02 * 0.02) / 12.0, 1e-12);
+  EXPECT_NEAR(m[2], m[1], 1e-12);
+  const btTransform bar_site = graspSiteInLink(*halves);
+  EXPECT_NEAR(bar_site.getOrigin().y(), 0.025, 1e-12);
+  EXPECT_NEAR(std::fabs(bar_site.getBasis().getColumn(0).y()), 1.0, 1e-9);
   // No long axis (a sphere): the link frame.
   const auto ball = fromXml("ball", "<mass value=\"0.06\"/><inertia ixx=\"1.5e-5\" ixy=\"0\" ixz=\"0\" iyy=\"1.5e-5\" iyz=\"0\" izz=\"1.5e-5\"/>",
                             "<collision><geometry><sphere radius=\"0.025\"/></geometry></collision>");

@@ -32,6 +32,7 @@ friction_erp = 0.25
 linear_slop_m = 2e-5
 warmstarting_factor = 0.2
 collision_margin_m = 0.002
+max_hull_vertices = 300
 convex_multipoint_iterations = 4
 convex_multipoint_min_points = 2
 soft_contact_multipoint_iterations = 0
@@ -131,6 +132,7 @@ TEST(Descriptor, ParsesEveryField) {
   EXPECT_DOUBLE_EQ(s.physics.linear_slop_m, 2e-5);
   EXPECT_DOUBLE_EQ(s.physics.warmstarting_factor, 0.2);
   EXPECT_DOUBLE_EQ(s.physics.collision_margin_m, 0.002);
+  EXPECT_EQ(s.physics.max_hull_vertices, 300);
   EXPECT_EQ(s.physics.convex_multipoint_iterations, 4);
   EXPECT_EQ(s.physics.convex_multipoint_min_points, 2);
   EXPECT_EQ(s.physics.soft_contact_multipoint_iterations, 0);
@@ -174,7 +176,7 @@ TEST(Descriptor, ParsesEveryField) {
   EXPECT_DOUBLE_EQ(pen.placement.half_size_m[1], 0.02);
   EXPECT_NEAR(pen.placement.yaw_rad[0], -30 * kDeg, 1e-12);
   EXPECT_EQ(pen.trials, 7);
-  EXPECT_EQ(pen.where.line, 60);
+  EXPECT_EQ(pen.where.line, 61);
   ASSERT_EQ(s.preshapes.size(), 1u);
   EXPECT_DOUBLE_EQ(s.preshapes[0].spread_rad, 0.1);
   EXPECT_DOUBLE_EQ(s.preshapes[0].inner_rad[2], 1.2);

@@ -258,6 +258,7 @@ void readPhysics(TableReader& r, PhysicsSettings& p) {
   r.real("linear_slop_m", p.linear_slop_m, 0.0, 0.01, "m");
   r.real("warmstarting_factor", p.warmstarting_factor, 0.0, 1.0);
   r.real("collision_margin_m", p.collision_margin_m, 0.0, 0.02, "m");
+  r.integer("max_hull_vertices", p.max_hull_vertices, 16, 100000);
   r.integer("convex_multipoint_iterations", p.convex_multipoint_iterations, 0, 64);
   r.integer("convex_multipoint_min_points", p.convex_multipoint_min_points, 0, 64);
   r.integer("cylinder_box_multipoint_min_points", p.cylinder_box_multipoint_min_points, 0, 64);

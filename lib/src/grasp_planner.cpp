@@ -260,12 +260,8 @@ struct GeometricGraspPlanner::Impl {
                                  oj.origin.getOrigin().length() + farthest(links[static_cast<std::size_t>(outer_link[f])].pieces)) + 0.005;
     }
     // The object: every link at zero joint values, relative to the root.
-    std::vector<btTransform> pose(object.links.size(), btTransform::getIdentity());
-    for (std::size_t l = 0; l < object.links.size(); ++l) {
-      const int j = object.links[l].parent_joint;
-      if (j >= 0) pose[l] = pose[static_cast<std::size_t>(object.joints[static_cast<std::size_t>(j)].parent_link)] * object.joints[static_cast<std::size_t>(j)].origin;
-      object_links.push_back(ObjectLink{pose[l], piecesOf(object.links[l])});
-    }
+    const std::vector<btTransform> pose = object.linkFramesAtZero();
+    for (std::size_t l = 0; l < object.links.size(); ++l) object_links.push_back(ObjectLink{pose[l], piecesOf(object.links[l])});
     com_in_root = object.links.front().inertial.principal_frame.getOrigin();
     site = graspSiteInLink(object);
     object_radius = 0.0;

@@ -82,23 +82,55 @@ bool loadMeshParts(const std::string& path, const btVector3& scale, std::size_t 
   return true;
 }
 
-bool shrunkConvexHull(const std::vector<btVector3>& points, double margin, std::vector<btVector3>& hull,
-                      double& applied_margin) {
-  if (points.size() < 4) return false;
+namespace {
+
+// Up to `count` hull vertices spread over every direction: each point of a Fibonacci sphere of
+// directions picks the vertex farthest along it (the hull's extent there), duplicates dropped.
+// Deterministic; a sampled hull lies inside the full one and reaches it in every sampled direction.
+std::vector<btVector3> supportSubset(const btConvexHullComputer& hull, int count) {
+  std::vector<char> taken(static_cast<std::size_t>(hull.vertices.size()), 0);
+  std::vector<btVector3> out;
+  const double golden = M_PI * (3.0 - std::sqrt(5.0));
+  for (int k = 0; k < count; ++k) {
+    const double z = 1.0 - (2.0 * k + 1.0) / count, r = std::sqrt(std::max(0.0, 1.0 - z * z));
+    const btVector3 d(r * std::cos(golden * k), r * std::sin(golden * k), z);
+    int best = 0;
+    for (int i = 1; i < hull.vertices.size(); ++i)
+      if (hull.vertices[i].dot(d) > hull.vertices[best].dot(d)) best = i;
+    if (!taken[static_cast<std::size_t>(best)]) taken[static_cast<std::size_t>(best)] = 1, out.push_back(hull.vertices[best]);
+  }
+  return out;
+}
+
+std::vector<double> flatten(const std::vector<btVector3>& points) {
   std::vector<double> coords;
   coords.reserve(points.size() * 3);
-  for (const btVector3& p : points) {
-    coords.push_back(p.x());
-    coords.push_back(p.y());
-    coords.push_back(p.z());
-  }
+  for (const btVector3& p : points) coords.insert(coords.end(), {p.x(), p.y(), p.z()});
+  return coords;
+}
+
+}  // namespace
+
+bool shrunkConvexHull(const std::vector<btVector3>& points, double margin, std::size_t max_vertices,
+                      std::vector<btVector3>& hull, double& applied_margin) {
+  if (points.size() < 4) return false;
+  const int budget = static_cast<int>(std::max<std::size_t>(max_vertices, 16));
   btConvexHullComputer computer;
   // First the plain hull, to see whether the points span a volume.
+  std::vector<double> coords = flatten(points);
   computer.compute(coords.data(), 3 * sizeof(double), static_cast<int>(points.size()), 0.0, 0.0);
   if (computer.vertices.size() < 4 || computer.faces.size() < 4) return false;
-  const btScalar shrink =
-      computer.compute(coords.data(), 3 * sizeof(double), static_cast<int>(points.size()), margin, 0.5);
+  // A dense mesh (a scan: tens of thousands of hull vertices) would make every contact query scan
+  // them all: its hull is resampled to its extreme points in `budget` directions, before and
+  // after the shrink (a 2.2 cm egg scan: within 0.4 mm of it at 256; PhysicsSettings).
+  if (computer.vertices.size() > budget) coords = flatten(supportSubset(computer, budget));
+  const btScalar shrink = computer.compute(coords.data(), 3 * sizeof(double), static_cast<int>(coords.size() / 3), margin, 0.5);
   if (shrink < 0 || computer.vertices.size() < 4) return false;
+  if (computer.vertices.size() > budget) {
+    coords = flatten(supportSubset(computer, budget));
+    computer.compute(coords.data(), 3 * sizeof(double), static_cast<int>(coords.size() / 3), 0.0, 0.0);
+    if (computer.vertices.size() < 4) return false;
+  }
   applied_margin = shrink;
   hull.assign(computer.vertices.size(), btVector3(0, 0, 0));
   for (int i = 0; i < computer.vertices.size(); ++i) hull[static_cast<std::size_t>(i)] = computer.vertices[i];

@@ -19,8 +19,9 @@ bool loadMeshParts(const std::string& path, const btVector3& scale, std::size_t 
                    std::string& error);
 
 // Convex hull of a point set shrunk by up to `margin` (clamped to half the hull's inner radius so
-// thin parts keep a body). Returns false for degenerate (flat or too small) point sets.
-bool shrunkConvexHull(const std::vector<btVector3>& points, double margin, std::vector<btVector3>& hull,
-                      double& applied_margin);
+// thin parts keep a body), with at most `max_vertices` vertices: a denser hull is first resampled
+// to its extreme points in fewer directions. Returns false for degenerate (flat or too small) point sets.
+bool shrunkConvexHull(const std::vector<btVector3>& points, double margin, std::size_t max_vertices,
+                      std::vector<btVector3>& hull, double& applied_margin);
 
 }  // namespace grasplab::detail

@@ -40,6 +40,45 @@ int RobotModel::findFrame(const std::string& n) const {
   return -1;
 }
 
+std::vector<btTransform> RobotModel::linkFramesAtZero() const {
+  std::vector<btTransform> frames(links.size(), btTransform::getIdentity());
+  for (std::size_t i = 1; i < links.size(); ++i) {
+    const Joint& j = joints[i - 1];
+    frames[i] = frames[static_cast<std::size_t>(j.parent_link)] * j.origin;
+  }
+  return frames;
+}
+
+Inertial RobotModel::compositeInertial() const {
+  if (links.size() == 1) return links.front().inertial;
+  const std::vector<btTransform> frames = linkFramesAtZero();
+  Inertial out;
+  btVector3 weighted(0, 0, 0);
+  for (std::size_t i = 0; i < links.size(); ++i) {
+    out.mass_kg += links[i].inertial.mass_kg;
+    weighted += links[i].inertial.mass_kg * (frames[i] * links[i].inertial.principal_frame.getOrigin());
+  }
+  const btVector3 com = out.mass_kg > 0.0 ? weighted / out.mass_kg : btVector3(0, 0, 0);
+  // Each link's inertia turned into the root frame and moved to the common centre of mass.
+  btMatrix3x3 inertia(0, 0, 0, 0, 0, 0, 0, 0, 0);
+  for (std::size_t i = 0; i < links.size(); ++i) {
+    const Inertial& in = links[i].inertial;
+    const btMatrix3x3 r = frames[i].getBasis() * in.principal_frame.getBasis();
+    const btVector3& m = in.principal_moments;
+    inertia = inertia + r.scaled(m) * r.transpose();
+    const btVector3 d = frames[i] * in.principal_frame.getOrigin() - com;
+    const double dd = d.dot(d);
+    inertia = inertia + btMatrix3x3(dd - d.x() * d.x(), -d.x() * d.y(), -d.x() * d.z(),
+                                    -d.y() * d.x(), dd - d.y() * d.y(), -d.y() * d.z(),
+                                    -d.z() * d.x(), -d.z() * d.y(), dd - d.z() * d.z()) * in.mass_kg;
+  }
+  btMatrix3x3 axes;
+  inertia.diagonalize(axes, 1e-12, 32);
+  out.principal_frame = btTransform(axes, com);
+  out.principal_moments = btVector3(inertia[0][0], inertia[1][1], inertia[2][2]);
+  return out;
+}
+
 double RobotModel::totalMass() const {
   double m = 0.0;
   for (const Link& l : links) m += l.inertial.mass_kg;

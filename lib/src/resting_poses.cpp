@@ -45,15 +45,6 @@ struct SurfacePoints {
   }
 };
 
-std::vector<btTransform> linkFramesAtZero(const RobotModel& m) {
-  std::vector<btTransform> frames(m.links.size(), btTransform::getIdentity());
-  for (std::size_t i = 1; i < m.links.size(); ++i) {
-    const Joint& j = m.joints[i - 1];
-    frames[i] = frames[static_cast<std::size_t>(j.parent_link)] * j.origin;
-  }
-  return frames;
-}
-
 SurfacePoints samplePoints(const RobotModel& m, const std::vector<btTransform>& frames, int segments) {
   SurfacePoints out;
   const int n = std::max(8, segments);
@@ -99,16 +90,6 @@ SurfacePoints samplePoints(const RobotModel& m, const std::vector<btTransform>& 
   return out;
 }
 
-btVector3 centreOfMass(const RobotModel& m, const std::vector<btTransform>& frames) {
-  btVector3 sum(0, 0, 0);
-  double mass = 0.0;
-  for (std::size_t i = 0; i < m.links.size(); ++i) {
-    sum += m.links[i].inertial.mass_kg * (frames[i] * m.links[i].inertial.principal_frame.getOrigin());
-    mass += m.links[i].inertial.mass_kg;
-  }
-  return mass > 0.0 ? sum / mass : sum;
-}
-
 // Solid angle (sr) of the triangle (a, b, c) seen from the origin (Van Oosterom and Strackee 1983).
 double solidAngle(const btVector3& a, const btVector3& b, const btVector3& c) {
   const double la = a.length(), lb = b.length(), lc = c.length();
@@ -137,7 +118,7 @@ int findRoot(std::vector<int>& parent, int i) {
 }  // namespace
 
 std::vector<RestingPose> computeRestingPoses(const RobotModel& object, const RestingPoseOptions& options) {
-  const std::vector<btTransform> frames = linkFramesAtZero(object);
+  const std::vector<btTransform> frames = object.linkFramesAtZero();
   const SurfacePoints surface = samplePoints(object, frames, options.curve_segments);
   if (surface.points.size() < 4) return {};
   std::vector<double> coords;
@@ -151,7 +132,7 @@ std::vector<RestingPose> computeRestingPoses(const RobotModel& object, const Res
   // faces of a long object by microradians).
   std::vector<btVector3> vertex(static_cast<std::size_t>(hull.vertices.size()));
   for (int i = 0; i < hull.vertices.size(); ++i) vertex[static_cast<std::size_t>(i)] = surface.points[static_cast<std::size_t>(hull.original_vertex_index[i])];
-  const btVector3 com = centreOfMass(object, frames);
+  const btVector3 com = object.compositeInertial().principal_frame.getOrigin();
   btVector3 hull_centre(0, 0, 0);
   for (const btVector3& v : vertex) hull_centre += v;
   hull_centre /= static_cast<double>(vertex.size());

@@ -28,7 +28,7 @@ btTransform restingPose(const RobotModel& object, int pose_index, const btTransf
 
 btTransform graspSiteInLink(const RobotModel& object) {
   if (!object.grasp_sites.empty()) return object.grasp_sites.front().in_link;
-  const Inertial& inertial = object.links.front().inertial;
+  const Inertial inertial = object.compositeInertial();
   btTransform site(btQuaternion::getIdentity(), inertial.principal_frame.getOrigin());
   const btVector3& moments = inertial.principal_moments;
   int least = 0;

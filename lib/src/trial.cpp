@@ -248,6 +248,7 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
     addAll(problems, e);
   }
   options.collision_margin_m = spec.physics.collision_margin_m;
+  options.max_hull_vertices = static_cast<std::size_t>(spec.physics.max_hull_vertices);
   out.materials = options.materials;
   auto loadAsset = [&](const std::string& relative, const SourceLocation& where) -> std::shared_ptr<const RobotModel> {
     std::string why;

@@ -561,7 +561,7 @@ void Loader::addCollisions(int model_link, const btTransform& to_model_link, con
           hull.kind = ShapeKind::ConvexHull;
           hull.source = path;
           double applied = 0.0;
-          if (!detail::shrunkConvexHull(points, margin, hull.hull_points, applied)) {
+          if (!detail::shrunkConvexHull(points, margin, options_.max_hull_vertices, hull.hull_points, applied)) {
             problem(mesh_el, el + " <mesh>", path + ": part " + std::to_string(part_index) +
                                                   " is degenerate (flat or fewer than 4 points): no convex volume");
             break;

@@ -134,6 +134,11 @@ struct RobotModel {
   int dof() const;
   // Independent degrees of freedom (mimic followers excluded).
   int independentDof() const;
+  // Each link's frame in the root link's frame with every joint at position 0.
+  std::vector<btTransform> linkFramesAtZero() const;
+  // The whole body's centre of mass and principal axes (columns) in the root link frame at joint
+  // positions 0, and its principal moments about them (kg m^2): the root link's own for one link.
+  Inertial compositeInertial() const;
 };
 
 }  // namespace grasplab

@@ -27,6 +27,11 @@ struct PhysicsSettings {
 
   // --- Collision
   double collision_margin_m = 0.001;         // m; shapes are shrunk by it so outer sizes hold
+  // A mesh part's collision hull keeps at most this many vertices (UrdfLoadOptions): a scanned
+  // mesh's hull is resampled to its extreme points in this many directions, since every contact
+  // query scans a hull's vertices (a 20,200-vertex egg scan: 58,082 shrunk hull vertices uncapped,
+  // 256 within 0.4 mm of its 2.2 cm radius). The shipped meshes have at most 128.
+  int max_hull_vertices = 256;
   int convex_multipoint_iterations = 3;      // perturbation iterations for multi-point contact
   int convex_multipoint_min_points = 3;      // (box and cylinder faces get several points)
   // The same threshold for an implicit cylinder against a box (an object lying on a table top).

@@ -16,8 +16,8 @@ class Body;
 btTransform restingPose(const RobotModel& object, int pose_index, const btTransform& surface_world);
 
 // Where to centre a grasp on an object, in its root link frame: its first <grasp_site>, or else
-// a frame at the root link's centre of mass whose x axis is the object's long axis (the root
-// link's principal axis of least inertia, signed toward link +x). That is the link frame's own
+// a frame at its centre of mass whose x axis is its long axis (the principal axis of least
+// inertia, signed toward link +x; RobotModel::compositeInertial). That is the link frame's own
 // orientation when link x is the long axis or no axis is longest (a sphere), so objects
 // modelled along x keep it; an object modelled along y or z is still grasped across its length.
 btTransform graspSiteInLink(const RobotModel& object);

@@ -41,6 +41,7 @@ struct UrdfLoadOptions {
   MaterialTable materials;            // contact materials a <contact><material> may name
   double collision_margin_m = 0.001;  // m; hulls are shrunk by it (match PhysicsSettings)
   std::size_t max_mesh_vertices = 2'000'000;  // larger meshes are refused
+  std::size_t max_hull_vertices = 256;  // a mesh part's hull keeps at most this many vertices (match PhysicsSettings)
   std::size_t max_file_bytes = 64u << 20;     // larger URDF or mesh files are refused
 };
 
