@@ -450,6 +450,9 @@ asset = "things/eraser.urdf"
 natural_poses = [0, 2]
 [objects.pen]
 asset = "objects/pen.urdf"
+[objects.tumbled_eraser]
+asset = "things/eraser.urdf"
+natural_poses = "by_chance"
 [preshapes.cup]
 inner_rad = [1.0, 1.0, 1.0]
 [methods.compliant]
@@ -463,12 +466,21 @@ steps = [
   ExperimentSpec spec = loadExperimentFile((folder / "plain.toml").string());
   spec.asset_directory = test::assetPath("");  // the pen and the robot come from here
   const CompiledStudy study = compileStudy(spec, PluginRegistry({GRASPLAB_BUILT_PLUGIN_DIR}));
-  ASSERT_EQ(study.objects.size(), 2u);
+  ASSERT_EQ(study.objects.size(), 3u);
   EXPECT_EQ(study.objects[0]->source_file, fs::weakly_canonical(folder / "things" / "eraser.urdf").string());
   ASSERT_EQ(study.objects[0]->natural_poses.size(), 6u);  // the box's three pairs of faces
   EXPECT_EQ(study.objects[0]->natural_poses[2].name, "rest_2");
   EXPECT_EQ(study.objects[1]->natural_poses.front().name, "lying");  // declared poses stay
-  ASSERT_EQ(study.notes.size(), 1u);
+  // Drawn by chance: the box's faces as often as they are landed on (31.3 / 31.3 / 15.8 / ... %).
+  EXPECT_TRUE(study.natural_pose_chances[0].empty());
+  const std::vector<double>& chances = study.natural_pose_chances[2];
+  ASSERT_EQ(chances.size(), 6u);
+  double total = 0.0;
+  for (double c : chances) total += c;
+  EXPECT_NEAR(total, 1.0, 1e-12);
+  EXPECT_NEAR(chances[0], 0.313, 1e-3);
+  EXPECT_NEAR(chances[4], 0.030, 1e-3);
+  ASSERT_EQ(study.notes.size(), 2u);
   EXPECT_NE(study.notes.front().find("objects.eraser: 'things/eraser.urdf' declares no <grasplab><natural_pose>"), std::string::npos);
   EXPECT_NE(study.notes.front().find("rest_0 (31.3%)"), std::string::npos) << study.notes.front();
   const TrialRecord r = runTrial(study, expandConditions(study).front(), 0);
@@ -477,6 +489,21 @@ steps = [
   EXPECT_EQ(r.outcome, "success") << r.reason;
   EXPECT_GT(r.object_rise_m, 0.10);
   fs::remove_all(folder);
+}
+
+TEST(Study, NaturalPosesAreDrawnUniformlyOrByTheirChances) {
+  // Listed indices: uniform over the list, whatever the indices.
+  EXPECT_EQ(chooseNaturalPose({0}, {}, 0.99), 0);
+  EXPECT_EQ(chooseNaturalPose({3, 1}, {}, 0.49), 3);
+  EXPECT_EQ(chooseNaturalPose({3, 1}, {}, 0.5), 1);
+  // By chance: pose k over [sum of the chances before it, that sum + its chance).
+  const std::vector<double> chances{0.5, 0.3, 0.2};
+  EXPECT_EQ(chooseNaturalPose({0}, chances, 0.0), 0);
+  EXPECT_EQ(chooseNaturalPose({0}, chances, 0.4999), 0);
+  EXPECT_EQ(chooseNaturalPose({0}, chances, 0.5), 1);
+  EXPECT_EQ(chooseNaturalPose({0}, chances, 0.7999), 1);
+  EXPECT_EQ(chooseNaturalPose({0}, chances, 0.8), 2);
+  EXPECT_EQ(chooseNaturalPose({0}, chances, 0.9999999), 2);
 }
 
 TEST(Study, BrokenPrimitivesEndTheirTrialsAndTheStudyGoesOn) {

@@ -126,6 +126,21 @@ class TableReader {
     return true;
   }
 
+  // A string that must be one of `allowed` (reported at the value otherwise).
+  bool choice(const std::string& key, std::string& out, const std::string& allowed, const std::string& what) {
+    const toml::node* n = table_.get(key);
+    if (!text(key, out)) return false;
+    if (out == allowed) return true;
+    error(*n, key, what + " (got \"" + out + "\")");
+    return false;
+  }
+
+  // Whether the table gives `key` as a string (nothing is claimed).
+  bool isString(const std::string& key) const {
+    const toml::node* n = table_.get(key);
+    return n && n->is_string();
+  }
+
   bool text(const std::string& key, std::string& out, bool allow_empty = false) {
     const toml::node* n = claim(key);
     if (!n) return false;
@@ -510,7 +525,11 @@ ExperimentSpec parseExperiment(const std::string& toml_text, const std::string& 
     if (!r.has("asset")) problems.add(r.here(), "an object needs asset = \"PATH.urdf\"");
     r.text("asset", o.asset);
     std::vector<double> poses;
-    if (r.realList("natural_poses", poses, 0.0, 1000.0, 1, 1000)) {
+    std::string by_chance;
+    if (r.isString("natural_poses")) {
+      o.natural_poses_by_chance =
+          r.choice("natural_poses", by_chance, "by_chance", "must be a list of pose indices or \"by_chance\"");
+    } else if (r.realList("natural_poses", poses, 0.0, 1000.0, 1, 1000)) {
       o.natural_poses.clear();
       for (double p : poses) o.natural_poses.push_back(static_cast<int>(p));
     }

@@ -178,6 +178,19 @@ std::string failureClass(const PrimitiveOutcome& o, std::string& reason) {
 }
 
 
+}  // namespace
+
+int chooseNaturalPose(const std::vector<int>& indices, const std::vector<double>& chances, double u) {
+  if (chances.empty())
+    return indices[static_cast<std::size_t>(std::min<double>(static_cast<double>(indices.size()) - 1.0, std::floor(u * static_cast<double>(indices.size()))))];
+  int k = 0;
+  double below = chances.front();
+  while (k + 1 < static_cast<int>(chances.size()) && u >= below) below += chances[static_cast<std::size_t>(++k)];
+  return k;
+}
+
+namespace {
+
 // How far (m) a launch rises along the perceived table normal so that the pre-shaped hand `q` at
 // `palm` has its lowest point `launch.clearance_m` above the perceived object's highest point; 0
 // when it already has, at most `launch.max_rise_m`. The hand moves rigidly with the hover height,
@@ -285,7 +298,17 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
       out.notes.push_back(note.str());
     }
     out.objects.push_back(model);
+    out.natural_pose_chances.emplace_back();
     if (!model) continue;
+    if (o.natural_poses_by_chance) {
+      if (computed.empty())
+        problems.add(where, "natural_poses = \"by_chance\" needs poses computed from the collision geometry, but '" + o.asset +
+                                "' declares its own (list their indices)");
+      double total = 0.0;
+      for (const RestingPose& r : computed) total += r.probability;
+      for (const RestingPose& r : computed) out.natural_pose_chances.back().push_back(r.probability / total);
+      continue;
+    }
     if (o.natural_poses.empty()) problems.add(where, "natural_poses must list at least one pose");
     if (model->natural_poses.empty())
       problems.add(where, "'" + o.asset + "' declares no <grasplab><natural_pose> and has no collision geometry to rest on");
@@ -432,8 +455,11 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
   const double px = region.center_m[0] + placement_rng.uniform(-region.half_size_m[0], region.half_size_m[0]);
   const double py = region.center_m[1] + placement_rng.uniform(-region.half_size_m[1], region.half_size_m[1]);
   const double pyaw = placement_rng.uniform(region.yaw_rad[0], region.yaw_rad[1]);
-  const int pose_index = object_spec.natural_poses[static_cast<std::size_t>(
-      std::min<double>(object_spec.natural_poses.size() - 1, std::floor(placement_rng.uniform() * object_spec.natural_poses.size())))];
+  const std::vector<double> uniform;
+  const std::vector<double>& chances = static_cast<std::size_t>(condition.object) < study.natural_pose_chances.size()
+                                           ? study.natural_pose_chances[static_cast<std::size_t>(condition.object)]
+                                           : uniform;
+  const int pose_index = chooseNaturalPose(object_spec.natural_poses, chances, placement_rng.uniform());
   btTransform on_table = surface * btTransform(btQuaternion(btVector3(0, 0, 1), pyaw), btVector3(px, py, 0.0));
   Body& object = world.addBody(study.objects[static_cast<std::size_t>(condition.object)], restingPose(object_model, pose_index, on_table),
                                BodyOptions{object_spec.name, false, true});

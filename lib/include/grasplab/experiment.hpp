@@ -59,6 +59,9 @@ struct ObjectSpec {
   std::string name;             // the level name in the object factor
   std::string asset;            // URDF path, relative to the asset directory (or absolute)
   std::vector<int> natural_poses{0};  // indices into the URDF's natural poses, chosen uniformly
+  // natural_poses = "by_chance": every resting pose computed from the collision geometry, drawn
+  // with its quasi-static chance (resting_poses.hpp); for a URDF that declares no natural pose.
+  bool natural_poses_by_chance = false;
   PlacementSpec placement;
   int trials = 0;               // trials per condition for this object; 0: the study's number
   SourceLocation where;

@@ -31,6 +31,9 @@ struct CompiledStudy {
   MaterialTable materials;
   std::shared_ptr<const RobotModel> robot, table;
   std::vector<std::shared_ptr<const RobotModel>> objects;  // parallel to spec.objects
+  // Per object (parallel to objects): the chance of each of its natural poses when they are drawn
+  // by chance (natural_poses = "by_chance"), else empty (drawn uniformly from spec's indices).
+  std::vector<std::vector<double>> natural_pose_chances;
   std::vector<PerceptionErrorSpec> perception;             // spec.perception, or one level "exact"
   std::vector<std::vector<Step>> methods;                  // parallel to spec.methods
   // The geometric grasp planner per object (parallel to objects; empty when the robot is not a
@@ -58,6 +61,10 @@ struct Condition {
 // Object x preshape x perception x method, each over its factor levels (all entries when the
 // factor is not given).
 std::vector<Condition> expandConditions(const CompiledStudy& study);
+
+// The natural pose a placement draw u in [0, 1) picks: one of `indices` uniformly when `chances`
+// is empty, else pose k with chance chances[k] (CompiledStudy::natural_pose_chances).
+int chooseNaturalPose(const std::vector<int>& indices, const std::vector<double>& chances, double u);
 
 // The seed of trial `trial_index` under `condition`. It depends on the study seed, the
 // condition's factors except the method, and the index, so that every method sees the same
