@@ -68,7 +68,7 @@ std::string resolveAsset(const std::vector<std::string>& roots, const std::strin
               (roots.size() > 1 ? " or the descriptor's folder" : "") + "; '" + relative + "' is absolute";
     return {};
   }
-  std::string inside, searched;
+  std::string searched;
   for (const std::string& root : roots) {
     std::error_code ec;
     const fs::path base = fs::weakly_canonical(fs::path(root), ec);
@@ -300,25 +300,27 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
     out.objects.push_back(model);
     out.natural_pose_chances.emplace_back();
     if (!model) continue;
+    if (o.trials < 0 || o.trials > 1000000) problems.add(where, "trials must be in [1, 1000000]");
+    const std::string restless = "'" + o.asset + "' declares no <grasplab><natural_pose> and has no collision geometry to rest on";
     if (o.natural_poses_by_chance) {
       if (computed.empty())
-        problems.add(where, "natural_poses = \"by_chance\" needs poses computed from the collision geometry, but '" + o.asset +
-                                "' declares its own (list their indices)");
+        problems.add(where, model->natural_poses.empty() ? restless
+                                                         : "natural_poses = \"by_chance\" needs poses computed from the collision geometry, but '" +
+                                                               o.asset + "' declares its own (list their indices)");
       double total = 0.0;
       for (const RestingPose& r : computed) total += r.probability;
       for (const RestingPose& r : computed) out.natural_pose_chances.back().push_back(r.probability / total);
-      continue;
-    }
-    if (o.natural_poses.empty()) problems.add(where, "natural_poses must list at least one pose");
-    if (model->natural_poses.empty())
-      problems.add(where, "'" + o.asset + "' declares no <grasplab><natural_pose> and has no collision geometry to rest on");
-    else
+    } else if (o.natural_poses.empty()) {
+      problems.add(where, "natural_poses must list at least one pose");
+    } else if (model->natural_poses.empty()) {
+      problems.add(where, restless);
+    } else {
       for (int p : o.natural_poses)
         if (p < 0 || p >= static_cast<int>(model->natural_poses.size()))
           problems.add(where, "natural pose " + std::to_string(p) + " does not exist: '" + o.asset + "' " +
                                   (computed.empty() ? "declares " : "has ") + std::to_string(model->natural_poses.size()) +
                                   (computed.empty() ? " (<grasplab><natural_pose>)" : " (resting poses computed from its collision geometry)"));
-    if (o.trials < 0 || o.trials > 1000000) problems.add(where, "trials must be in [1, 1000000]");
+    }
   }
 
   // Plugins and their parameters.
