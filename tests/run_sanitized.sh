@@ -18,7 +18,9 @@ export GRASPLAB_ASSETS="$root/assets"
 echo "== sanitized: unit and bad-input tests"
 ctest --test-dir "$build" --output-on-failure -j "$jobs" -L unit -E 'install\.'
 echo "== sanitized: descriptor parsing and study set-up"
-"$build/bin/test_study" --gtest_filter='Descriptor.*:Study.FactorsAreCrossedAndSeedsIgnoreTheMethod:Study.WilsonIntervalMatchesHandComputedValues'
+"$build/bin/test_study" --gtest_filter='Descriptor.*:Study.FactorsAreCrossedAndSeedsIgnoreTheMethod:Study.WilsonIntervalMatchesHandComputedValues:Study.NaturalPosesAreDrawnUniformlyOrByTheirChances'
+echo "== sanitized: resting poses and default grasp sites (hull indexing)"
+"$build/bin/test_resting_poses"
 scratch=$(mktemp -d)
 trap 'rm -rf "$scratch"' EXIT
 for target in descriptor urdf; do
