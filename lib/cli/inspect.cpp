@@ -6,6 +6,7 @@
 #include "commands.hpp"
 #include "grasplab/assets.hpp"
 #include "grasplab/resting_poses.hpp"
+#include "grasplab/scene.hpp"
 #include "grasplab/urdf_loader.hpp"
 
 namespace grasplab::cli {
@@ -64,6 +65,8 @@ nlohmann::json toJson(const RobotModel& m) {
   nlohmann::json poses = nlohmann::json::array();
   for (const NaturalPose& p : m.natural_poses) poses.push_back({{"name", p.name}, {"on_surface", pose(p.on_surface)}});
   nlohmann::json resting = nlohmann::json::array();
+  nlohmann::json site;
+  if (m.dof() == 0) site = pose(graspSiteInLink(m));
   if (m.dof() == 0)
     for (const RestingPose& r : computeRestingPoses(m))
       resting.push_back({{"name", r.pose.name},
@@ -74,7 +77,7 @@ nlohmann::json toJson(const RobotModel& m) {
   return {{"name", m.name},          {"source", m.source_file},
           {"links", links},          {"joints", joints},
           {"frames", frames},        {"natural_poses", poses},
-          {"computed_resting_poses", resting},
+          {"computed_resting_poses", resting}, {"grasp_site", site},
           {"dof", m.dof()},          {"independent_dof", m.independentDof()},
           {"total_mass_kg", m.totalMass()}};
 }
@@ -96,6 +99,11 @@ void printPoses(const RobotModel& m) {
     }
   }
   if (m.dof() != 0) return;
+  const btTransform site = graspSiteInLink(m);
+  const btVector3 o = site.getOrigin(), x = site.getBasis().getColumn(0);
+  std::cout << "\ngrasp site" << (m.grasp_sites.empty() ? " (default: the centre of mass, x along the long axis)" : " '" + m.grasp_sites.front().name + "'")
+            << std::setprecision(4) << ": at " << o.x() << ' ' << o.y() << ' ' << o.z() << " m, x axis " << x.x() << ' ' << x.y() << ' '
+            << x.z() << '\n';
   const std::vector<RestingPose> resting = computeRestingPoses(m);
   std::cout << "\nresting poses (computed from the collision geometry" << (m.natural_poses.empty() ? "; used by studies" : "")
             << ")\n  name      probability  com height m  tipping margin m  xyz m, rpy rad\n";
