@@ -439,6 +439,16 @@ TEST(Study, AnObjectBesideTheDescriptorWithoutDeclaredPosesRestsAsItsGeometryDoe
     urdf << R"(<robot name="eraser"><link name="eraser">
   <inertial><mass value="0.08"/><inertia ixx="6e-6" ixy="0" ixz="0" iyy="2.5e-5" iyz="0" izz="2.8e-5"/></inertial>
   <collision><geometry><box size="0.06 0.025 0.015"/></geometry></collision></link></robot>)";
+    // A ROS-style package beside the descriptor: a 4 cm cube mesh by package:// URI.
+    fs::create_directories(folder / "cube_pkg" / "meshes");
+    std::ofstream(folder / "cube_pkg" / "package.xml") << "<package><name>cube_pkg</name></package>\n";
+    std::ofstream mesh(folder / "cube_pkg" / "meshes" / "cube.obj");
+    for (int k = 0; k < 8; ++k) mesh << "v " << ((k & 1) ? 0.02 : -0.02) << ' ' << ((k & 2) ? 0.02 : -0.02) << ' ' << ((k & 4) ? 0.02 : -0.02) << '\n';
+    mesh << "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n";
+    mesh.close();
+    std::ofstream(folder / "things" / "cube.urdf") << R"(<robot name="cube"><link name="cube">
+  <inertial><mass value="0.1"/><inertia ixx="2.7e-5" ixy="0" ixz="0" iyy="2.7e-5" iyz="0" izz="2.7e-5"/></inertial>
+  <collision><geometry><mesh filename="package://cube_pkg/meshes/cube.obj"/></geometry></collision></link></robot>)";
     std::ofstream descriptor(folder / "plain.toml");
     descriptor << R"toml(
 [study]
@@ -453,6 +463,8 @@ asset = "objects/pen.urdf"
 [objects.tumbled_eraser]
 asset = "things/eraser.urdf"
 natural_poses = "by_chance"
+[objects.cube]
+asset = "things/cube.urdf"
 [preshapes.cup]
 inner_rad = [1.0, 1.0, 1.0]
 [methods.compliant]
@@ -466,7 +478,9 @@ steps = [
   ExperimentSpec spec = loadExperimentFile((folder / "plain.toml").string());
   spec.asset_directory = test::assetPath("");  // the pen and the robot come from here
   const CompiledStudy study = compileStudy(spec, PluginRegistry({GRASPLAB_BUILT_PLUGIN_DIR}));
-  ASSERT_EQ(study.objects.size(), 3u);
+  ASSERT_EQ(study.objects.size(), 4u);
+  EXPECT_EQ(study.objects[3]->links.front().collisions.at(0).source,
+            fs::weakly_canonical(folder / "cube_pkg" / "meshes" / "cube.obj").string());  // found through the package beside it
   EXPECT_EQ(study.objects[0]->source_file, fs::weakly_canonical(folder / "things" / "eraser.urdf").string());
   ASSERT_EQ(study.objects[0]->natural_poses.size(), 6u);  // the box's three pairs of faces
   EXPECT_EQ(study.objects[0]->natural_poses[2].name, "rest_2");
@@ -480,7 +494,7 @@ steps = [
   EXPECT_NEAR(total, 1.0, 1e-12);
   EXPECT_NEAR(chances[0], 0.313, 1e-3);
   EXPECT_NEAR(chances[4], 0.030, 1e-3);
-  ASSERT_EQ(study.notes.size(), 2u);
+  ASSERT_EQ(study.notes.size(), 3u);
   EXPECT_NE(study.notes.front().find("objects.eraser: 'things/eraser.urdf' declares no <grasplab><natural_pose>"), std::string::npos);
   EXPECT_NE(study.notes.front().find("rest_0 (31.3%)"), std::string::npos) << study.notes.front();
   const TrialRecord r = runTrial(study, expandConditions(study).front(), 0);

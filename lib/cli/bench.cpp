@@ -95,6 +95,7 @@ Action addBench(CLI::App& app, const CommonOptions& common) {
     if (file.empty()) throw InputError(SourceLocation{"--descriptor", 0, 0, ""}, "no default descriptor found; pass --descriptor FILE");
     ExperimentSpec spec = loadExperimentFile(file);
     if (spec.asset_directory.empty()) spec.asset_directory = assets;
+    spec.package_path = common.package_path;
     const PluginRegistry plugins(PluginRegistry::defaultDirectories());
     const auto compile_start = std::chrono::steady_clock::now();
     const CompiledStudy study = compileStudy(spec, plugins);

@@ -40,6 +40,7 @@ struct StudyCommand {
 ExperimentSpec loadSpec(const StudyCommand& cmd, const CommonOptions& common) {
   ExperimentSpec spec = loadExperimentFile(cmd.file);
   if (!common.assets.empty() && spec.asset_directory.empty()) spec.asset_directory = common.assets;
+  spec.package_path = common.package_path;
   if (cmd.trials > 0) {
     spec.trials_per_condition = cmd.trials;
     for (ObjectSpec& o : spec.objects) o.trials = 0;

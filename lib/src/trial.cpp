@@ -250,7 +250,10 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
   if (asset_roots.size() > 1 && asset_roots.back().empty()) asset_roots.back() = ".";
   UrdfLoadOptions options;
   try {
-    options = defaultLoadOptions(assets);
+    // package:// URIs: the given package directories, then packages in the asset roots.
+    std::vector<std::string> package_dirs = spec.package_path;
+    package_dirs.insert(package_dirs.end(), asset_roots.begin(), asset_roots.end());
+    options = defaultLoadOptions(assets, package_dirs);
     if (!spec.scene.materials.empty()) {
       std::string why;
       const std::string path = resolveAsset(asset_roots, spec.scene.materials, why);

@@ -141,6 +141,10 @@ struct ExperimentSpec {
   std::string source_file;      // the descriptor path ("" when built in C++)
   std::string descriptor_text;  // the descriptor as read (stored with the results)
   std::string asset_directory;  // relative asset paths resolve here; "" : the default one
+  // Directories holding ROS-style packages for package:// URIs in the assets (grasplab's
+  // --package-path), searched before the asset directory, the descriptor's folder and
+  // $GRASPLAB_PACKAGE_PATH.
+  std::vector<std::string> package_path;
   PhysicsSettings physics;
   FingerControlParams hand;     // the finger drive: speeds, TorqueSwitch, worm gear ([hand])
   SceneSpec scene;
