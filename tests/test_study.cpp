@@ -418,6 +418,18 @@ steps = [{ plugin = "compliant_landing", role = "landing" }]
   CompiledStudy other = study;
   other.spec.seed = 99;
   EXPECT_THROW(runStudy(other, o), InputError);  // a different study
+  // The same descriptor over a changed asset file (here: the pen's model read from another file).
+  CompiledStudy edited = study;
+  auto pen = std::make_shared<RobotModel>(*study.objects.front());
+  pen->source_file = test::assetPath("objects/marker.urdf");
+  edited.objects.front() = pen;
+  try {
+    runStudy(edited, o);
+    ADD_FAILURE() << "resumed over changed assets";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("asset files changed"), std::string::npos) << e.what();
+  }
+  EXPECT_EQ(runStudy(study, o).trials_resumed, 1);  // the unchanged study still resumes
 }
 
 }  // namespace

@@ -202,6 +202,30 @@ void writeStudyTable(Database& db, const std::map<std::string, std::string>& ent
 }
 
 // The descriptor identity: its text, plus what the command line changed.
+// Every file the study's models were built from (URDFs and meshes), one "sha256  path" line
+// each, sorted: what a resumed study must still be simulating.
+std::string assetFingerprint(const CompiledStudy& study) {
+  std::set<std::string> files;
+  auto add = [&files](const std::shared_ptr<const RobotModel>& m) {
+    if (!m) return;
+    if (!m->source_file.empty()) files.insert(m->source_file);
+    for (const Link& l : m->links)
+      for (const CollisionShape& c : l.collisions)
+        if (!c.source.empty()) files.insert(c.source);
+  };
+  add(study.robot);
+  add(study.table);
+  for (const auto& o : study.objects) add(o);
+  std::ostringstream s;
+  for (const std::string& f : files) {
+    std::ifstream in(f, std::ios::binary);
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    s << (in ? sha256Hex(bytes.str()) : std::string("unreadable")) << "  " << f << '\n';
+  }
+  return s.str();
+}
+
 std::string configurationText(const CompiledStudy& study, const std::vector<Condition>& conditions) {
   std::ostringstream s;
   s << study.spec.descriptor_text << "\n# effective: seed=" << study.spec.seed;
@@ -447,6 +471,7 @@ StudyResult runStudy(const CompiledStudy& study, const StudyOptions& options) {
   const std::vector<Condition> conditions = expandConditions(study);
   const std::string config = configurationText(study, conditions);
   const std::string config_sha = sha256Hex(config);
+  const std::string assets = assetFingerprint(study);
 
   const std::string db_path = dir + "/results.sqlite";
   const bool existed = fs::exists(db_path);
@@ -465,6 +490,10 @@ StudyResult runStudy(const CompiledStudy& study, const StudyOptions& options) {
       throw InputError(SourceLocation{dir, 0, 0, ""},
                        "the output folder holds a different study (descriptor, seed or trial counts changed); "
                        "--resume continues only the same study; choose another --out");
+    if (meta.count("asset_files") && meta["asset_files"] != assets)
+      throw InputError(SourceLocation{dir, 0, 0, ""},
+                       "the study's asset files changed since its trials were run (results.sqlite's study table lists "
+                       "them with their sha256); --resume continues only the same study; choose another --out");
   }
   writeStudyTable(db, {{"study", study.spec.name},
                        {"seed", std::to_string(study.spec.seed)},
@@ -472,6 +501,7 @@ StudyResult runStudy(const CompiledStudy& study, const StudyOptions& options) {
                        {"descriptor_file", study.spec.source_file},
                        {"descriptor_sha256", sha256Hex(study.spec.descriptor_text)},
                        {"configuration_sha256", config_sha},
+                       {"asset_files", assets},
                        {"grasplab_version", kVersion},
                        {"plugin_versions", pluginVersions(study)}});
 
