@@ -15,11 +15,14 @@ namespace {
 
 nlohmann::json vec(const btVector3& v) { return nlohmann::json::array({v.x(), v.y(), v.z()}); }
 
-nlohmann::json pose(const btTransform& t) {
+// URDF roll, pitch, yaw (rad) of a rotation.
+btVector3 rpy(const btTransform& t) {
   btScalar r, p, y;
   t.getBasis().getEulerZYX(y, p, r);
-  return {{"xyz", vec(t.getOrigin())}, {"rpy", nlohmann::json::array({r, p, y})}};
+  return btVector3(r, p, y);
 }
+
+nlohmann::json pose(const btTransform& t) { return {{"xyz", vec(t.getOrigin())}, {"rpy", vec(rpy(t))}}; }
 
 nlohmann::json toJson(const RobotModel& m) {
   nlohmann::json links = nlohmann::json::array();
@@ -85,11 +88,6 @@ nlohmann::json toJson(const RobotModel& m) {
 // Declared natural poses, and for a body without joints the resting poses computed from its
 // collision geometry (what a study uses when none is declared).
 void printPoses(const RobotModel& m) {
-  auto rpy = [](const btTransform& t) {
-    btScalar r, p, y;
-    t.getBasis().getEulerZYX(y, p, r);
-    return btVector3(r, p, y);
-  };
   if (!m.natural_poses.empty()) {
     std::cout << "\nnatural poses (declared)        xyz m, rpy rad\n";
     for (const NaturalPose& p : m.natural_poses) {

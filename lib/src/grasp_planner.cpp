@@ -17,6 +17,7 @@
 
 #include "grasplab/launch.hpp"
 #include "grasplab/scene.hpp"
+#include "mesh_loader.hpp"
 
 namespace grasplab {
 
@@ -84,10 +85,8 @@ std::vector<Piece> piecesOf(const Link& link) {
         break;
       case ShapeKind::ConvexHull: {
         p.margin = s.margin_m;
-        std::vector<double> coords;
-        for (const btVector3& v : s.hull_points) coords.insert(coords.end(), {v.x(), v.y(), v.z()});
         btConvexHullComputer hull;
-        hull.compute(coords.data(), 3 * sizeof(double), static_cast<int>(s.hull_points.size()), 0.0, 0.0);
+        detail::computeHull(hull, s.hull_points);
         if (hull.vertices.size() < 4 || hull.faces.size() < 4) continue;  // degenerate: cannot be touched
         auto vertices = std::make_shared<std::vector<Vec3d>>();
         for (int i = 0; i < hull.vertices.size(); ++i) {
@@ -95,16 +94,9 @@ std::vector<Piece> piecesOf(const Link& link) {
           p.points.push_back(hull.vertices[i]);
         }
         auto faces = std::make_shared<std::vector<int>>();
-        for (int f = 0; f < hull.faces.size(); ++f) {
-          std::vector<int> loop;
-          const btConvexHullComputer::Edge* start = &hull.edges[hull.faces[f]];
-          const btConvexHullComputer::Edge* e = start;
-          do {
-            loop.push_back(e->getTargetVertex());
-            e = e->getNextEdgeOfFace();
-          } while (e != start && loop.size() <= static_cast<std::size_t>(hull.vertices.size()));
+        for (const std::vector<int>& loop : detail::hullFaceEdges(hull)) {
           faces->push_back(static_cast<int>(loop.size()));
-          faces->insert(faces->end(), loop.begin(), loop.end());
+          for (int e : loop) faces->push_back(hull.edges[e].getTargetVertex());
         }
         p.geometry = std::make_shared<fcl::Convexd>(vertices, hull.faces.size(), faces);
         break;

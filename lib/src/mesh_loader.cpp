@@ -102,14 +102,27 @@ std::vector<btVector3> supportSubset(const btConvexHullComputer& hull, int count
   return out;
 }
 
-std::vector<double> flatten(const std::vector<btVector3>& points) {
+}  // namespace
+
+double computeHull(btConvexHullComputer& hull, const std::vector<btVector3>& points, double shrink, double shrink_clamp) {
   std::vector<double> coords;
   coords.reserve(points.size() * 3);
   for (const btVector3& p : points) coords.insert(coords.end(), {p.x(), p.y(), p.z()});
-  return coords;
+  return hull.compute(coords.data(), 3 * sizeof(double), static_cast<int>(points.size()), shrink, shrink_clamp);
 }
 
-}  // namespace
+std::vector<std::vector<int>> hullFaceEdges(const btConvexHullComputer& hull) {
+  std::vector<std::vector<int>> faces(static_cast<std::size_t>(hull.faces.size()));
+  for (int f = 0; f < hull.faces.size(); ++f) {
+    const btConvexHullComputer::Edge* start = &hull.edges[hull.faces[f]];
+    const btConvexHullComputer::Edge* e = start;
+    do {
+      faces[static_cast<std::size_t>(f)].push_back(static_cast<int>(e - &hull.edges[0]));
+      e = e->getNextEdgeOfFace();
+    } while (e != start && faces[static_cast<std::size_t>(f)].size() <= static_cast<std::size_t>(hull.vertices.size()));
+  }
+  return faces;
+}
 
 bool shrunkConvexHull(const std::vector<btVector3>& points, double margin, std::size_t max_vertices,
                       std::vector<btVector3>& hull, double& applied_margin) {
@@ -117,18 +130,16 @@ bool shrunkConvexHull(const std::vector<btVector3>& points, double margin, std::
   const int budget = static_cast<int>(std::max<std::size_t>(max_vertices, 16));
   btConvexHullComputer computer;
   // First the plain hull, to see whether the points span a volume.
-  std::vector<double> coords = flatten(points);
-  computer.compute(coords.data(), 3 * sizeof(double), static_cast<int>(points.size()), 0.0, 0.0);
+  computeHull(computer, points);
   if (computer.vertices.size() < 4 || computer.faces.size() < 4) return false;
   // A dense mesh (a scan: tens of thousands of hull vertices) would make every contact query scan
   // them all: its hull is resampled to its extreme points in `budget` directions, before and
   // after the shrink (a 2.2 cm egg scan: within 0.4 mm of it at 256; PhysicsSettings).
-  if (computer.vertices.size() > budget) coords = flatten(supportSubset(computer, budget));
-  const btScalar shrink = computer.compute(coords.data(), 3 * sizeof(double), static_cast<int>(coords.size() / 3), margin, 0.5);
+  const double shrink =
+      computeHull(computer, computer.vertices.size() > budget ? supportSubset(computer, budget) : points, margin, 0.5);
   if (shrink < 0 || computer.vertices.size() < 4) return false;
   if (computer.vertices.size() > budget) {
-    coords = flatten(supportSubset(computer, budget));
-    computer.compute(coords.data(), 3 * sizeof(double), static_cast<int>(coords.size() / 3), 0.0, 0.0);
+    computeHull(computer, supportSubset(computer, budget));
     if (computer.vertices.size() < 4) return false;
   }
   applied_margin = shrink;

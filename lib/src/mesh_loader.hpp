@@ -1,6 +1,7 @@
 // Private: mesh files -> point sets (one per part) through assimp.
 #pragma once
 
+#include <LinearMath/btConvexHullComputer.h>
 #include <LinearMath/btVector3.h>
 
 #include <string>
@@ -23,5 +24,14 @@ bool loadMeshParts(const std::string& path, const btVector3& scale, std::size_t 
 // to its extreme points in fewer directions. Returns false for degenerate (flat or too small) point sets.
 bool shrunkConvexHull(const std::vector<btVector3>& points, double margin, std::size_t max_vertices,
                       std::vector<btVector3>& hull, double& applied_margin);
+
+// btConvexHullComputer::compute on a point set (shrunk by `shrink`, clamped as in Bullet at
+// `shrink_clamp` x the inner radius); returns the applied shrink (negative: empty).
+double computeHull(btConvexHullComputer& hull, const std::vector<btVector3>& points, double shrink = 0.0,
+                   double shrink_clamp = 0.0);
+
+// Each hull face's edges (indices into hull.edges) in the face's own order, starting at the
+// edge hull.faces[f] names; edge k runs from its source vertex to its target, the next edge's source.
+std::vector<std::vector<int>> hullFaceEdges(const btConvexHullComputer& hull);
 
 }  // namespace grasplab::detail

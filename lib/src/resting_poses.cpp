@@ -7,6 +7,8 @@
 #include <limits>
 #include <numeric>
 
+#include "mesh_loader.hpp"
+
 namespace grasplab {
 namespace {
 
@@ -121,11 +123,8 @@ std::vector<RestingPose> computeRestingPoses(const RobotModel& object, const Res
   const std::vector<btTransform> frames = object.linkFramesAtZero();
   const SurfacePoints surface = samplePoints(object, frames, options.curve_segments);
   if (surface.points.size() < 4) return {};
-  std::vector<double> coords;
-  coords.reserve(3 * surface.points.size());
-  for (const btVector3& p : surface.points) coords.insert(coords.end(), {p.x(), p.y(), p.z()});
   btConvexHullComputer hull;
-  hull.compute(coords.data(), 3 * sizeof(double), static_cast<int>(surface.points.size()), 0.0, 0.0);
+  detail::computeHull(hull, surface.points);
   if (hull.vertices.size() < 4 || hull.faces.size() < 4) return {};  // flat or degenerate: no faces to rest on
 
   // The hull's vertices as given (its own are rounded to its integer grid, which tilts the
@@ -138,22 +137,18 @@ std::vector<RestingPose> computeRestingPoses(const RobotModel& object, const Res
   hull_centre /= static_cast<double>(vertex.size());
 
   // The hull's polygons: vertex loops, the face each edge bounds, outward normals.
-  const int polygon_count = hull.faces.size();
-  std::vector<std::vector<int>> loops(static_cast<std::size_t>(polygon_count)), loop_edges(loops.size());
+  const std::vector<std::vector<int>> loop_edges = detail::hullFaceEdges(hull);
+  const int polygon_count = static_cast<int>(loop_edges.size());
+  std::vector<std::vector<int>> loops(loop_edges.size());  // loops[f][k]: the source of loop_edges[f][k]
   std::vector<btVector3> newell(loops.size(), btVector3(0, 0, 0));
   std::vector<double> winding(loops.size(), 1.0);
   std::vector<int> polygon_of_edge(static_cast<std::size_t>(hull.edges.size()), -1);
-  auto edgeIndex = [&](const btConvexHullComputer::Edge* e) { return static_cast<int>(e - &hull.edges[0]); };
   for (int f = 0; f < polygon_count; ++f) {
     const std::size_t fi = static_cast<std::size_t>(f);
-    const btConvexHullComputer::Edge* start = &hull.edges[hull.faces[f]];
-    const btConvexHullComputer::Edge* e = start;
-    do {  // loops[f][k] is the source of loop_edges[f][k], loops[f][k + 1] its target
-      loops[fi].push_back(e->getSourceVertex());
-      loop_edges[fi].push_back(edgeIndex(e));
-      polygon_of_edge[static_cast<std::size_t>(edgeIndex(e))] = f;
-      e = e->getNextEdgeOfFace();
-    } while (e != start && loops[fi].size() <= static_cast<std::size_t>(hull.vertices.size()));
+    for (int e : loop_edges[fi]) {
+      loops[fi].push_back(hull.edges[e].getSourceVertex());
+      polygon_of_edge[static_cast<std::size_t>(e)] = f;
+    }
     btVector3 centroid(0, 0, 0);
     for (std::size_t k = 0; k < loops[fi].size(); ++k) {
       newell[fi] += vertex[static_cast<std::size_t>(loops[fi][k])].cross(vertex[static_cast<std::size_t>(loops[fi][(k + 1) % loops[fi].size()])]);
@@ -163,7 +158,9 @@ std::vector<RestingPose> computeRestingPoses(const RobotModel& object, const Res
     // Newell's vector follows the loop's turn; `winding` makes the edge test inward-positive.
     if (newell[fi].dot(centroid - hull_centre) < 0.0) newell[fi] = -newell[fi], winding[fi] = -1.0;
   }
-  auto across = [&](int edge) { return polygon_of_edge[static_cast<std::size_t>(edgeIndex(hull.edges[edge].getReverseEdge()))]; };
+  auto across = [&](int edge) {
+    return polygon_of_edge[static_cast<std::size_t>(hull.edges[edge].getReverseEdge() - &hull.edges[0])];
+  };
 
   // Coplanar neighbours (normals within about 1e-5 rad) are one face.
   std::vector<int> group(static_cast<std::size_t>(polygon_count));
@@ -173,8 +170,9 @@ std::vector<RestingPose> computeRestingPoses(const RobotModel& object, const Res
     if (nf.length2() < 1e-30) continue;
     for (int e : loop_edges[static_cast<std::size_t>(f)]) {
       const int g = across(e);
+      if (g < 0) continue;
       const btVector3& ng = newell[static_cast<std::size_t>(g)];
-      if (g >= 0 && ng.length2() >= 1e-30 && nf.normalized().dot(ng.normalized()) > 1.0 - 1e-10)
+      if (ng.length2() >= 1e-30 && nf.normalized().dot(ng.normalized()) > 1.0 - 1e-10)
         group[static_cast<std::size_t>(findRoot(group, f))] = findRoot(group, g);
     }
   }

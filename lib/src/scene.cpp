@@ -31,9 +31,7 @@ btTransform graspSiteInLink(const RobotModel& object) {
   const Inertial inertial = object.compositeInertial();
   btTransform site(btQuaternion::getIdentity(), inertial.principal_frame.getOrigin());
   const btVector3& moments = inertial.principal_moments;
-  int least = 0;
-  for (int i = 1; i < 3; ++i)
-    if (moments[i] < moments[least]) least = i;
+  const int least = inertial.leastMomentAxis();
   // A tie for the least moment leaves no long axis (a sphere, a cube, a disc's plane).
   for (int i = 0; i < 3; ++i)
     if (i != least && moments[i] <= moments[least] * (1.0 + 1e-6)) return site;

@@ -151,10 +151,7 @@ std::array<double, 2> sample2D(RandomStream& rng, const ErrorModel& m) {
 // The object's long axis in its root link frame: the principal axis of least inertia.
 btVector3 longAxisInLink(const RobotModel& m) {
   const Inertial& in = m.links.front().inertial;
-  int k = 0;
-  for (int i = 1; i < 3; ++i)
-    if (in.principal_moments[i] < in.principal_moments[k]) k = i;
-  return in.principal_frame.getBasis().getColumn(k);
+  return in.principal_frame.getBasis().getColumn(in.leastMomentAxis());
 }
 
 double elevation(const btVector3& axis, const btVector3& normal) {

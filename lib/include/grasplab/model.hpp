@@ -41,6 +41,13 @@ struct Inertial {
   double mass_kg = 0.0;
   btTransform principal_frame = btTransform::getIdentity();  // COM and principal axes, link frame
   btVector3 principal_moments{0, 0, 0};                      // kg m^2 about the principal axes
+  // Index (0..2) of the principal axis of least moment: a body's long axis (the first on a tie).
+  int leastMomentAxis() const {
+    int k = 0;
+    for (int i = 1; i < 3; ++i)
+      if (principal_moments[i] < principal_moments[k]) k = i;
+    return k;
+  }
 };
 
 struct Link {
