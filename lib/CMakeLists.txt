@@ -9,6 +9,8 @@ add_library(grasplab SHARED
   src/package_resolver.cpp
   src/random.cpp
   src/resting_poses.cpp
+  src/surface_points.cpp
+  src/mass_properties.cpp
   src/rig.cpp
   src/arm_control.cpp
   src/finger_control.cpp

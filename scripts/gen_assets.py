@@ -335,11 +335,17 @@ def wam_links_xml(prefix="wam_"):
                + contact_xml("aluminium") + "  </link>\n")
     # Simple collision capsules (as cylinders + spheres) along the physical links, in DH frame i.
     link_shapes = {
-        1: [("cyl", 0.09, 0.16, (0, 0, 0), (math.pi / 2, 0, 0))],  # shoulder yaw housing
+        # The shoulder yaw housing, from above the base pedestal up to the shoulder (along y1; its
+        # centre of mass at y1 = 0.122: until 2026-12-18 the cylinder ended at y1 = 0.08).
+        1: [("cyl", 0.09, 0.22, (0, 0.06, 0), (math.pi / 2, 0, 0))],
         2: [("sph", 0.085, None, (0, 0, 0), None)],  # shoulder pitch
         3: [("cyl", 0.045, 0.45, (0.0, 0.0, -0.30), (0, 0, 0)),  # upper arm along DH z3? see below
             ],
-        4: [("cyl", 0.040, 0.24, (-0.045, -0.16, 0.0), (math.pi / 2, 0, 0)), ("sph", 0.055, None, (0, 0, 0), None)],
+        # The forearm runs along z4 from the elbow (DH frame 4's origin) toward the wrist, d5 = 0.30
+        # (its centre of mass at z4 = 0.119), ending at 0.22 where link 5's wrist housing (a 45 mm
+        # sphere at 0.30) takes over; until 2026-12-18 this cylinder lay along y4 at the elbow,
+        # sticking out sideways (found by checkInertia: the centre of mass 64 mm outside).
+        4: [("cyl", 0.040, 0.19, (0.0, 0.0, 0.125), (0, 0, 0)), ("sph", 0.055, None, (0, 0, 0), None)],
         5: [("sph", 0.045, None, (0, 0, 0), None)],
         6: [("cyl", 0.040, 0.06, (0, 0, 0), (0, 0, 0))],
         7: [("cyl", 0.040, 0.02, (0, 0, -0.01), (0, 0, 0))],

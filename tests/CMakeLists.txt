@@ -20,6 +20,7 @@ grasplab_test(test_kinematics unit test_kinematics.cpp)
 grasplab_test(test_grasp_quality unit test_grasp_quality.cpp)
 grasplab_test(test_physics physics test_physics.cpp)
 grasplab_test(test_resting_poses physics test_resting_poses.cpp)
+grasplab_test(test_mass_properties unit test_mass_properties.cpp)
 grasplab_test(test_control physics test_control.cpp)
 grasplab_test(test_embedded physics test_embedded.cpp)
 

@@ -7,6 +7,7 @@
 #include <fstream>
 
 #include "grasplab/experiment_toml.hpp"
+#include "grasplab/scene.hpp"
 #include "grasplab/study.hpp"
 #include "test_support.hpp"
 
@@ -514,6 +515,56 @@ steps = [
   // At exact perception the 1.5 cm eraser lying on its largest face is pinched and lifted.
   EXPECT_EQ(r.outcome, "success") << r.reason;
   EXPECT_GT(r.object_rise_m, 0.10);
+  fs::remove_all(folder);
+}
+
+TEST(Study, AnObjectsDeclaredInertiaIsCheckedAgainstItsGeometryOrReplacedByIt) {
+  namespace fs = std::filesystem;
+  const fs::path folder = fs::path(::testing::TempDir()) / "grasplab_inertia_study";
+  fs::remove_all(folder);
+  fs::create_directories(folder);
+  // A dataset-style URDF: the centre of mass left at the link origin, 3 cm beyond the end of the
+  // box it describes, and a placeholder inertia.
+  std::ofstream(folder / "offset_bar.urdf") << R"(<robot name="offset_bar"><link name="bar">
+  <inertial><mass value="0.12"/><inertia ixx="1e-3" ixy="0" ixz="0" iyy="1e-3" iyz="0" izz="1e-3"/></inertial>
+  <collision><origin xyz="0.1 0 0"/><geometry><box size="0.14 0.03 0.03"/></geometry></collision></link></robot>)";
+  std::ofstream(folder / "inertia.toml") << R"toml(
+[study]
+name = "inertia"
+seed = 3
+trials_per_condition = 1
+[objects.as_declared]
+asset = "offset_bar.urdf"
+[objects.from_geometry]
+asset = "offset_bar.urdf"
+inertia = "from_geometry"
+[preshapes.cup]
+inner_rad = [1.0, 1.0, 1.0]
+[methods.landing]
+steps = [{ plugin = "compliant_landing", role = "landing" }]
+)toml";
+  ExperimentSpec spec = loadExperimentFile((folder / "inertia.toml").string());
+  spec.asset_directory = test::assetPath("");
+  EXPECT_FALSE(spec.objects[0].inertia_from_geometry);
+  EXPECT_TRUE(spec.objects[1].inertia_from_geometry);
+  const CompiledStudy study = compileStudy(spec, PluginRegistry({GRASPLAB_BUILT_PLUGIN_DIR}));
+  std::vector<std::string> declared_notes, geometry_notes;
+  for (const std::string& n : study.notes) {
+    if (n.rfind("objects.as_declared: 'offset_bar.urdf' link 'bar': ", 0) == 0) declared_notes.push_back(n);
+    if (n.rfind("objects.from_geometry: inertia from the collision geometry", 0) == 0) geometry_notes.push_back(n);
+  }
+  ASSERT_EQ(declared_notes.size(), 2u);  // the centre of mass outside, the placeholder moments
+  EXPECT_NE(declared_notes[0].find("lies 30 mm outside"), std::string::npos) << declared_notes[0];
+  EXPECT_NE(declared_notes[1].find("inertia = \"from_geometry\""), std::string::npos) << declared_notes[1];
+  ASSERT_EQ(geometry_notes.size(), 1u);
+  const Inertial& as_declared = study.objects[0]->links[0].inertial;
+  const Inertial& from_geometry = study.objects[1]->links[0].inertial;
+  EXPECT_EQ(as_declared.principal_frame.getOrigin().x(), 0.0);
+  EXPECT_NEAR(from_geometry.principal_frame.getOrigin().x(), 0.1, 1e-15);
+  EXPECT_EQ(from_geometry.mass_kg, 0.12);
+  // The centre of mass moved, so the resting poses and the grasp site follow it.
+  EXPECT_NEAR(graspSiteInLink(*study.objects[1]).getOrigin().x(), 0.1, 1e-12);
+  EXPECT_NEAR(study.objects[1]->natural_poses[0].on_surface.getOrigin().z(), 0.015, 1e-9);
   fs::remove_all(folder);
 }
 

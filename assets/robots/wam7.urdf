@@ -29,13 +29,13 @@
       <inertia ixx="0.1349" ixy="0" ixz="0" iyy="0.1133" iyz="0" izz="0.0905"/>
     </inertial>
     <visual>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.09" length="0.16"/></geometry>
+      <origin xyz="0 0 -0.06" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.09" length="0.22"/></geometry>
       <material name="wam_white"/>
     </visual>
     <collision>
-      <origin xyz="0 0 0" rpy="0 0 0"/>
-      <geometry><cylinder radius="0.09" length="0.16"/></geometry>
+      <origin xyz="0 0 -0.06" rpy="0 0 0"/>
+      <geometry><cylinder radius="0.09" length="0.22"/></geometry>
     </collision>
     <contact>
       <material name="aluminium"/>
@@ -86,13 +86,13 @@
       <inertia ixx="0.0107" ixy="0" ixz="0" iyy="0.0106" iyz="0" izz="0.0028"/>
     </inertial>
     <visual>
-      <origin xyz="-0.09 0 -0.16" rpy="3.141592654 0 0"/>
-      <geometry><cylinder radius="0.04" length="0.24"/></geometry>
+      <origin xyz="-0.045 -0.125 0" rpy="1.570796327 0 0"/>
+      <geometry><cylinder radius="0.04" length="0.19"/></geometry>
       <material name="wam_white"/>
     </visual>
     <collision>
-      <origin xyz="-0.09 0 -0.16" rpy="3.141592654 0 0"/>
-      <geometry><cylinder radius="0.04" length="0.24"/></geometry>
+      <origin xyz="-0.045 -0.125 0" rpy="1.570796327 0 0"/>
+      <geometry><cylinder radius="0.04" length="0.19"/></geometry>
     </collision>
     <visual>
       <origin xyz="-0.045 0 0" rpy="0 0 0"/>

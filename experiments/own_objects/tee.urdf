@@ -12,7 +12,7 @@
   <link name="bar">
     <inertial>
       <mass value="0.05"/>
-      <inertia ixx="2.7e-5" ixy="0" ixz="0" iyy="1.6e-6" iyz="0" izz="2.7e-5"/>
+      <inertia ixx="1.6e-6" ixy="0" ixz="0" iyy="2.75e-5" iyz="0" izz="2.75e-5"/>
     </inertial>
     <collision><origin rpy="0 1.5707963267948966 0"/><geometry><cylinder radius="0.008" length="0.08"/></geometry></collision>
   </link>

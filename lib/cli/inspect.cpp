@@ -5,6 +5,7 @@
 
 #include "commands.hpp"
 #include "grasplab/assets.hpp"
+#include "grasplab/mass_properties.hpp"
 #include "grasplab/resting_poses.hpp"
 #include "grasplab/scene.hpp"
 #include "grasplab/urdf_loader.hpp"
@@ -81,6 +82,7 @@ nlohmann::json toJson(const RobotModel& m) {
           {"links", links},          {"joints", joints},
           {"frames", frames},        {"natural_poses", poses},
           {"computed_resting_poses", resting}, {"grasp_site", site},
+          {"inertia_checks", checkInertia(m)},
           {"dof", m.dof()},          {"independent_dof", m.independentDof()},
           {"total_mass_kg", m.totalMass()}};
 }
@@ -146,6 +148,11 @@ void printText(const RobotModel& m) {
     for (const Frame& f : m.frames) std::cout << ' ' << f.name;
     std::cout << '\n';
   }
+  // The declared inertia against the collision geometry's (mass_properties.hpp).
+  const std::vector<std::string> concerns = checkInertia(m);
+  std::cout << "\ninertia against the collision geometry (uniform density): "
+            << (concerns.empty() ? "consistent\n" : std::to_string(concerns.size()) + " concern(s)\n");
+  for (const std::string& c : concerns) std::cout << "  " << c << '\n';
   printPoses(m);
 }
 

@@ -127,10 +127,10 @@ class TableReader {
   }
 
   // A string that must be one of `allowed` (reported at the value otherwise).
-  bool choice(const std::string& key, std::string& out, const std::string& allowed, const std::string& what) {
+  bool choice(const std::string& key, std::string& out, const std::vector<std::string>& allowed, const std::string& what) {
     const toml::node* n = table_.get(key);
     if (!text(key, out)) return false;
-    if (out == allowed) return true;
+    if (std::find(allowed.begin(), allowed.end(), out) != allowed.end()) return true;
     error(*n, key, what + " (got \"" + out + "\")");
     return false;
   }
@@ -528,11 +528,14 @@ ExperimentSpec parseExperiment(const std::string& toml_text, const std::string& 
     std::string by_chance;
     if (r.isString("natural_poses")) {
       o.natural_poses_by_chance =
-          r.choice("natural_poses", by_chance, "by_chance", "must be a list of pose indices or \"by_chance\"");
+          r.choice("natural_poses", by_chance, {"by_chance"}, "must be a list of pose indices or \"by_chance\"");
     } else if (r.realList("natural_poses", poses, 0.0, 1000.0, 1, 1000)) {
       o.natural_poses.clear();
       for (double p : poses) o.natural_poses.push_back(static_cast<int>(p));
     }
+    std::string inertia;
+    if (r.has("inertia") && r.choice("inertia", inertia, {"urdf", "from_geometry"}, "must be \"urdf\" or \"from_geometry\""))
+      o.inertia_from_geometry = inertia == "from_geometry";
     r.reals("center_m", o.placement.center_m, -10.0, 10.0);
     r.reals("half_size_m", o.placement.half_size_m, 0.0, 10.0);
     r.angleRange("yaw", o.placement.yaw_rad, 2.0 * M_PI);

@@ -72,10 +72,19 @@ Inertial RobotModel::compositeInertial() const {
                                     -d.y() * d.x(), dd - d.y() * d.y(), -d.y() * d.z(),
                                     -d.z() * d.x(), -d.z() * d.y(), dd - d.z() * d.z()) * in.mass_kg;
   }
-  btMatrix3x3 axes;
-  inertia.diagonalize(axes, 1e-12, 32);
-  out.principal_frame = btTransform(axes, com);
-  out.principal_moments = btVector3(inertia[0][0], inertia[1][1], inertia[2][2]);
+  return Inertial::fromTensor(out.mass_kg, com, inertia);
+}
+
+Inertial Inertial::fromTensor(double mass_kg, const btVector3& com, btMatrix3x3 tensor) {
+  btMatrix3x3 rot;
+  rot.setIdentity();
+  tensor.diagonalize(rot, 1e-14, 64);
+  if (rot.determinant() < 0) rot.setValue(-rot[0][0], rot[0][1], rot[0][2], -rot[1][0], rot[1][1], rot[1][2],
+                                          -rot[2][0], rot[2][1], rot[2][2]);
+  Inertial out;
+  out.mass_kg = mass_kg;
+  out.principal_frame = btTransform(rot, com);
+  out.principal_moments = btVector3(tensor[0][0], tensor[1][1], tensor[2][2]);
   return out;
 }
 

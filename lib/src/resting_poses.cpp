@@ -8,89 +8,10 @@
 #include <numeric>
 
 #include "mesh_loader.hpp"
+#include "surface_points.hpp"
 
 namespace grasplab {
 namespace {
-
-// Points on every collision shape's surface in the root link frame (for the hull's faces), and
-// the shapes themselves (for exact support planes: a face of sampled points on a cylinder or a
-// sphere lies a little inside it, and hull points are stored shrunk by their margin).
-struct SurfacePoints {
-  std::vector<btVector3> points;
-  std::vector<std::pair<const CollisionShape*, btTransform>> shapes;  // shape, its frame in the root link frame
-  void add(const btVector3& p) { points.push_back(p); }
-  // Largest p . n over the shapes' true surfaces (m), n a unit vector in the root link frame.
-  double support(const btVector3& n) const {
-    double best = -std::numeric_limits<double>::infinity();
-    for (const auto& [s, t] : shapes) {
-      const btVector3 local = t.getBasis().transpose() * n;  // n in the shape frame
-      double reach = 0.0;
-      switch (s->kind) {
-        case ShapeKind::Box:
-          reach = 0.5 * (std::fabs(local.x()) * s->box_size.x() + std::fabs(local.y()) * s->box_size.y() +
-                         std::fabs(local.z()) * s->box_size.z());
-          break;
-        case ShapeKind::Cylinder:
-          reach = s->radius_m * std::hypot(local.x(), local.y()) + 0.5 * s->length_m * std::fabs(local.z());
-          break;
-        case ShapeKind::Sphere: reach = s->radius_m; break;
-        case ShapeKind::ConvexHull: {
-          reach = -std::numeric_limits<double>::infinity();
-          for (const btVector3& p : s->hull_points) reach = std::max<double>(reach, p.dot(local));
-          reach += s->margin_m;
-          break;
-        }
-      }
-      best = std::max(best, t.getOrigin().dot(n) + reach);
-    }
-    return best;
-  }
-};
-
-SurfacePoints samplePoints(const RobotModel& m, const std::vector<btTransform>& frames, int segments) {
-  SurfacePoints out;
-  const int n = std::max(8, segments);
-  for (std::size_t i = 0; i < m.links.size(); ++i) {
-    for (const CollisionShape& s : m.links[i].collisions) {
-      const btTransform t = frames[i] * s.origin_in_link;
-      out.shapes.emplace_back(&s, t);
-      switch (s.kind) {
-        case ShapeKind::Box: {
-          const btVector3 h = s.box_size * 0.5;
-          for (int k = 0; k < 8; ++k)
-            out.add(t * btVector3((k & 1) ? h.x() : -h.x(), (k & 2) ? h.y() : -h.y(), (k & 4) ? h.z() : -h.z()));
-          break;
-        }
-        case ShapeKind::Cylinder:
-          // Rim points half a segment off the shape's x axis, so that a side facet faces each of
-          // the shape's -x, +-y, ... directions exactly (n divisible by 4).
-          for (int k = 0; k < n; ++k) {
-            const double a = (k + 0.5) * 2.0 * M_PI / n;
-            for (double z : {-0.5 * s.length_m, 0.5 * s.length_m})
-              out.add(t * btVector3(s.radius_m * std::cos(a), s.radius_m * std::sin(a), z));
-          }
-          break;
-        case ShapeKind::Sphere: {
-          // Latitude circles half a ring off the poles: flat caps face the shape's +-z.
-          const int rings = n / 2;
-          for (int r = 0; r < rings; ++r) {
-            const double polar = M_PI * (r + 0.5) / rings;
-            for (int k = 0; k < n; ++k) {
-              const double a = (k + 0.5) * 2.0 * M_PI / n;
-              out.add(t * btVector3(s.radius_m * std::sin(polar) * std::cos(a), s.radius_m * std::sin(polar) * std::sin(a),
-                                    s.radius_m * std::cos(polar)));
-            }
-          }
-          break;
-        }
-        case ShapeKind::ConvexHull:
-          for (const btVector3& p : s.hull_points) out.add(t * p);
-          break;
-      }
-    }
-  }
-  return out;
-}
 
 // Solid angle (sr) of the triangle (a, b, c) seen from the origin (Van Oosterom and Strackee 1983).
 double solidAngle(const btVector3& a, const btVector3& b, const btVector3& c) {
@@ -121,7 +42,7 @@ int findRoot(std::vector<int>& parent, int i) {
 
 std::vector<RestingPose> computeRestingPoses(const RobotModel& object, const RestingPoseOptions& options) {
   const std::vector<btTransform> frames = object.linkFramesAtZero();
-  const SurfacePoints surface = samplePoints(object, frames, options.curve_segments);
+  const detail::SurfacePoints surface = detail::samplePoints(object, frames, options.curve_segments);
   if (surface.points.size() < 4) return {};
   btConvexHullComputer hull;
   detail::computeHull(hull, surface.points);

@@ -16,6 +16,7 @@
 #include "grasplab/hand_kinematics.hpp"
 #include "grasplab/launch.hpp"
 #include "grasplab/random.hpp"
+#include "grasplab/mass_properties.hpp"
 #include "grasplab/resting_poses.hpp"
 #include "grasplab/rig.hpp"
 #include "grasplab/robot_session.hpp"
@@ -289,8 +290,22 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
     const SourceLocation where = specLocation(spec, o.where, "objects." + o.name);
     if (!object_names.insert(o.name).second) problems.add(where, "object '" + o.name + "' is defined twice");
     // No declared natural pose: it rests as its collision geometry does (resting_poses.hpp).
+    std::shared_ptr<const RobotModel> loaded = loadAsset(o.asset, where);
+    if (loaded && o.inertia_from_geometry) {
+      loaded = withInertiaFromGeometry(loaded);
+      const Inertial whole = loaded->compositeInertial();
+      const btVector3 com = whole.principal_frame.getOrigin(), moments = whole.principal_moments;
+      std::ostringstream note;
+      note << "objects." << o.name << ": inertia from the collision geometry of '" << o.asset << "' at uniform density: "
+           << std::setprecision(4) << whole.mass_kg << " kg, centre of mass (" << com.x() << ", " << com.y() << ", " << com.z()
+           << ") m, principal moments (" << moments.x() << ", " << moments.y() << ", " << moments.z() << ") kg m^2";
+      out.notes.push_back(note.str());
+    } else if (loaded) {
+      for (const std::string& concern : checkInertia(*loaded))
+        out.notes.push_back("objects." + o.name + ": '" + o.asset + "' " + concern + "; inertia = \"from_geometry\" takes the geometry's");
+    }
     std::vector<RestingPose> computed;
-    auto model = withRestingPoses(loadAsset(o.asset, where), &computed);
+    auto model = withRestingPoses(loaded, &computed);
     if (!computed.empty()) {
       std::ostringstream note;
       note << "objects." << o.name << ": '" << o.asset << "' declares no <grasplab><natural_pose>; resting poses computed from its collision geometry:";

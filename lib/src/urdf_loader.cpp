@@ -442,12 +442,8 @@ bool Loader::inertial(const urdf::Link& ul, const XmlLink& xl, Inertial& out) {
   const btTransform frame = toBullet(in.origin);
   btMatrix3x3 tensor(in.ixx, in.ixy, in.ixz, in.ixy, in.iyy, in.iyz, in.ixz, in.iyz, in.izz);
   tensor = frame.getBasis() * tensor * frame.getBasis().transpose();  // into the link frame
-  btMatrix3x3 rot;
-  rot.setIdentity();
-  tensor.diagonalize(rot, 1e-14, 64);
-  if (rot.determinant() < 0) rot.setValue(-rot[0][0], rot[0][1], rot[0][2], -rot[1][0], rot[1][1], rot[1][2],
-                                          -rot[2][0], rot[2][1], rot[2][2]);
-  const btVector3 moments(tensor[0][0], tensor[1][1], tensor[2][2]);
+  const Inertial principal = Inertial::fromTensor(in.mass, frame.getOrigin(), tensor);
+  const btVector3& moments = principal.principal_moments;
   const double largest = std::max<double>({std::fabs(moments.x()), std::fabs(moments.y()), std::fabs(moments.z())});
   const double tolerance = 1e-9 * largest;
   const XMLElement* inertia_el = xl.element->FirstChildElement("inertial");
@@ -462,8 +458,7 @@ bool Loader::inertial(const urdf::Link& ul, const XmlLink& xl, Inertial& out) {
     problem(inertia_el, "link '" + ul.name + "'", msg.str());
     return false;
   }
-  out.principal_frame = btTransform(rot, frame.getOrigin());
-  out.principal_moments = moments;
+  out = principal;
   return true;
 }
 

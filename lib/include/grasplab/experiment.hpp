@@ -62,6 +62,10 @@ struct ObjectSpec {
   // natural_poses = "by_chance": every resting pose computed from the collision geometry, drawn
   // with its quasi-static chance (resting_poses.hpp); for a URDF that declares no natural pose.
   bool natural_poses_by_chance = false;
+  // inertia = "from_geometry": the centre of mass and inertia of the object's collision geometry at
+  // uniform density and its declared mass replace the URDF's (mass_properties.hpp); "urdf" (the
+  // default) keeps them, and the study notes where they disagree with the geometry.
+  bool inertia_from_geometry = false;
   PlacementSpec placement;
   int trials = 0;               // trials per condition for this object; 0: the study's number
   SourceLocation where;

@@ -7,6 +7,7 @@
 // kg m^2, angles in rad.
 #pragma once
 
+#include <LinearMath/btMatrix3x3.h>
 #include <LinearMath/btTransform.h>
 #include <LinearMath/btVector3.h>
 
@@ -38,6 +39,10 @@ struct CollisionShape {
 };
 
 struct Inertial {
+  // From a mass, a centre of mass and the inertia tensor about it (kg m^2), both in the link
+  // frame: the tensor's principal axes as a right-handed frame.
+  static Inertial fromTensor(double mass_kg, const btVector3& com, btMatrix3x3 tensor);
+
   double mass_kg = 0.0;
   btTransform principal_frame = btTransform::getIdentity();  // COM and principal axes, link frame
   btVector3 principal_moments{0, 0, 0};                      // kg m^2 about the principal axes
