@@ -1,7 +1,7 @@
 // Mass properties of collision geometry (mass_properties.hpp): closed forms for boxes, cylinders,
 // spheres and meshes, shapes combined, the checks of a declared inertia against the geometry
-// (every shipped URDF passes them; an offset centre of mass, a placeholder inertia and a turned
-// axis are each named), and the geometry's inertia in place of the declared one.
+// (every shipped URDF passes them; an offset centre of mass, one at the body's edge, a
+// placeholder inertia and a turned axis are each named), and the geometry's inertia in place of the declared one.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -138,7 +138,7 @@ TEST(InertiaCheck, EveryShippedUrdfAgreesWithItsCollisionGeometry) {
   EXPECT_GE(checked, 12);
 }
 
-TEST(InertiaCheck, NamesAnOffsetCentreOfMassAPlaceholderInertiaAndATurnedAxis) {
+TEST(InertiaCheck, NamesAnOffsetCentreOfMassOneAtTheEdgeAPlaceholderInertiaAndATurnedAxis) {
   const std::string bar = "<collision><geometry><box size=\"0.14 0.03 0.03\"/></geometry></collision>";
   // m = 0.12 kg: the bar's own moments are 1.8e-5 about x and 2.05e-4 across.
   const auto good = fromXml("<mass value=\"0.12\"/><inertia ixx=\"1.8e-5\" ixy=\"0\" ixz=\"0\" iyy=\"2.05e-4\" iyz=\"0\" izz=\"2.05e-4\"/>", bar);
@@ -150,6 +150,14 @@ TEST(InertiaCheck, NamesAnOffsetCentreOfMassAPlaceholderInertiaAndATurnedAxis) {
   ASSERT_EQ(outside.size(), 1u);
   EXPECT_NE(outside[0].find("link 'body'"), std::string::npos) << outside[0];
   EXPECT_NE(outside[0].find("85 mm outside"), std::string::npos) << outside[0];  // 0.1 - 0.015
+
+  // At a corner of the box (a mesh file's origin at a corner of its bounding box): on the hull,
+  // not outside it, and all the way out along the long axis.
+  const auto cornered = fromXml("<origin xyz=\"0.07 0.015 -0.015\"/><mass value=\"0.12\"/><inertia ixx=\"1.8e-5\" ixy=\"0\" ixz=\"0\" iyy=\"2.05e-4\" iyz=\"0\" izz=\"2.05e-4\"/>", bar);
+  const std::vector<std::string> edge = checkInertia(*cornered);
+  ASSERT_EQ(edge.size(), 1u);
+  EXPECT_NE(edge[0].find("lies 100% of the way from its collision geometry's centroid to its surface"), std::string::npos) << edge[0];
+  // The shipped hammer's head puts its centre of mass 56% of the way out: no concern (above).
 
   // A placeholder: 1e-3 kg m^2 on every axis (50 to 56 times the bar's).
   const auto placeholder = fromXml("<mass value=\"0.12\"/><inertia ixx=\"1e-3\" ixy=\"0\" ixz=\"0\" iyy=\"1e-3\" iyz=\"0\" izz=\"1e-3\"/>", bar);

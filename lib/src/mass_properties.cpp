@@ -213,9 +213,26 @@ std::vector<std::string> checkInertia(const RobotModel& model, const InertiaChec
     const HullFaces hull = hullFaces(surface.points);
     double outside = 0.0;
     for (const btVector3& n : hull.normals) outside = std::max(outside, com.dot(n) - surface.support(n));
-    if (outside > options.com_outside_m)
+    if (outside > options.com_outside_m) {
       out.push_back(who + "its centre of mass lies " + format(1e3 * outside, 3) +
                     " mm outside the convex hull of its collision shapes (is the <inertial> origin, or the mesh, offset?)");
+    } else {
+      // At the edge of the body instead: how far out from the geometry's centroid toward its
+      // surface, along each of the geometry's principal axes (a mesh file's origin at a corner of
+      // its bounding box sits on the hull, 100%; the shipped hammer's heavy head puts it at 56%).
+      const btVector3 centroid = geometric->principal_frame.getOrigin();
+      double worst_share = 0.0;
+      for (int k = 0; k < 3; ++k) {
+        const btVector3 axis = geometric->principal_frame.getBasis().getColumn(k);
+        const double along = (com - centroid).dot(axis);
+        const btVector3 toward = along >= 0.0 ? axis : -axis;
+        const double reach = surface.support(toward) - centroid.dot(toward);
+        if (reach > 0.0) worst_share = std::max(worst_share, std::fabs(along) / reach);
+      }
+      if (worst_share > options.com_edge_share)
+        out.push_back(who + "its centre of mass lies " + format(100.0 * worst_share, 3) +
+                      "% of the way from its collision geometry's centroid to its surface (is the <inertial> origin at the mesh file's origin?)");
+    }
 
     const SortedMoments declared = sortedMoments(link.inertial), shaped = sortedMoments(*geometric);
     double worst = 1.0;

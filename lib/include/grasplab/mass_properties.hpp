@@ -46,14 +46,18 @@ VolumeProperties linkVolume(const Link& link);
 std::optional<Inertial> inertialFromGeometry(const Link& link, double mass_kg);
 
 struct InertiaCheckOptions {
-  double com_outside_m = 1e-3;       // the centre of mass further than this outside the convex hull of the link's shapes
+  double com_outside_m = 1e-3;       // the centre of mass further than this outside the convex hull of the link's shapes,
+  double com_edge_share = 0.9;       // ... or inside it but further than this share of the way from the geometry's
+                                     // centroid to its surface along one of the geometry's principal axes
   double moment_ratio = 10.0;        // a sorted principal moment more than this times larger or smaller than the geometry's
   double axis_angle_rad = 0.349;     // long axes further apart than this (20 deg), where both bodies have one:
   double clear_long_axis = 0.7;      // ... the least moment below this fraction of the next
 };
 
 // One sentence per concern, naming the link ("link 'bar': ..."); empty when every link with mass
-// and collision geometry agrees with it. Links without either are not checked.
+// and collision geometry agrees with it. Links without either are not checked. The centroid and
+// moments compared are the geometry's at uniform density, so a body of parts of different
+// densities (a hammer's steel head on a wooden handle) differs from them within the bounds below.
 std::vector<std::string> checkInertia(const RobotModel& model, const InertiaCheckOptions& options = {});
 
 // A copy of `model` in which every link with mass and collision geometry has the centre of mass
