@@ -87,6 +87,12 @@ std::string resolveAsset(const std::vector<std::string>& roots, const std::strin
   return {};
 }
 
+// The table's pose in the world (its URDF frame): at table_position_m, turned by table_yaw about z.
+btTransform tablePose(const SceneSpec& scene) {
+  return btTransform(btQuaternion(btVector3(0, 0, 1), scene.table_yaw_rad),
+                     btVector3(scene.table_position_m[0], scene.table_position_m[1], scene.table_position_m[2]));
+}
+
 void addAll(DiagnosticList& problems, const InputError& e) {
   for (const Diagnostic& d : e.diagnostics()) problems.add(d.where, d.message);
 }
@@ -285,6 +291,25 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
     problems.add(at("scene.support_surface"), "the table '" + spec.scene.table + "' declares " +
                                                   std::to_string(out.table->support_surfaces.size()) + " support surface(s); index " +
                                                   std::to_string(spec.scene.support_surface) + " does not exist");
+  // The table against the robot's fixed base, which no arm motion can move out of it: a scene
+  // that overlaps them would end every trial as plan_failed at its launch.
+  if (out.robot && out.table && problems.empty()) {
+    try {
+      World world(spec.physics, out.materials);
+      world.addBody(out.table, tablePose(spec.scene), BodyOptions{"table", true, false});
+      const Body& robot = world.addBody(out.robot, btTransform::getIdentity(), BodyOptions{"robot", true, true});
+      double deepest = 0.0;
+      for (const ContactPoint& c : world.penetrations(robot.index(), spec.physics.collision_margin_m))
+        if (c.link_a == out.robot->root_link) deepest = std::max(deepest, -c.distance_m);
+      if (deepest > 0.0)
+        problems.add(at("scene.table_position_m"),
+                     "the table overlaps the robot's base link '" + out.robot->links[static_cast<std::size_t>(out.robot->root_link)].name + "' (" +
+                         std::to_string(deepest * 1e3) + " mm deep; table_position_m and table_yaw place the table in the world, the robot's base is at its origin)");
+    } catch (const std::exception& e) {
+      problems.add(at("scene"), std::string("the scene could not be built: ") + e.what());
+    }
+  }
+
   std::set<std::string> object_names;
   for (const ObjectSpec& o : spec.objects) {
     const SourceLocation where = specLocation(spec, o.where, "objects." + o.name);
@@ -459,9 +484,7 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
   // --- The world.
   World world(spec.physics, study.materials);
   world_for_record = &world;
-  const btTransform table_pose(btQuaternion(btVector3(0, 0, 1), spec.scene.table_yaw_rad),
-                               btVector3(spec.scene.table_position_m[0], spec.scene.table_position_m[1], spec.scene.table_position_m[2]));
-  Body& table = world.addBody(study.table, table_pose, BodyOptions{"table", true, false});
+  Body& table = world.addBody(study.table, tablePose(spec.scene), BodyOptions{"table", true, false});
   const btTransform surface = supportSurfaceFrame(table, spec.scene.support_surface);
   const btVector3 normal = surface.getBasis().getColumn(2);
   Body& robot = world.addBody(study.robot, btTransform::getIdentity(), BodyOptions{"robot", true, true});
