@@ -136,18 +136,7 @@ TEST(Loader, ADenseMeshKeepsABoundedHullThatReachesItsSurface) {
   fs::create_directories(dir);
   const double a = 0.035, b = 0.022;
   {
-    std::ofstream obj(dir / "egg.obj");
-    const int nu = 200, nv = 100;
-    for (int i = 0; i <= nv; ++i)
-      for (int j = 0; j < nu; ++j) {
-        const double th = M_PI * i / nv, ph = 2.0 * M_PI * j / nu;
-        obj << "v " << a * std::cos(th) << ' ' << b * std::sin(th) * std::cos(ph) << ' ' << b * std::sin(th) * std::sin(ph) << '\n';
-      }
-    for (int i = 0; i < nv; ++i)
-      for (int j = 0; j < nu; ++j) {
-        const int p = i * nu + j + 1, q = i * nu + (j + 1) % nu + 1, r = p + nu, t = q + nu;
-        obj << "f " << p << ' ' << r << ' ' << q << "\nf " << q << ' ' << r << ' ' << t << '\n';
-      }
+    test::writeEggObj((dir / "egg.obj").string(), a, b);
     std::ofstream urdf(dir / "egg.urdf");
     urdf << R"(<robot name="egg"><link name="egg"><inertial><mass value="0.06"/>
 <inertia ixx="1.16e-5" ixy="0" ixz="0" iyy="2.05e-5" iyz="0" izz="2.05e-5"/></inertial>

@@ -81,18 +81,7 @@ TEST(MassProperties, AMeshIsMeasuredAsTheSurfaceItWasBuiltFromNotItsShrunkHull) 
     std::ofstream cube(dir / "cube.obj");  // 4 cm, centred at (0.05, 0, 0.02) of its file's frame
     for (int k = 0; k < 8; ++k) cube << "v " << 0.05 + ((k & 1) ? 0.02 : -0.02) << ' ' << ((k & 2) ? 0.02 : -0.02) << ' ' << 0.02 + ((k & 4) ? 0.02 : -0.02) << '\n';
     cube << "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n";
-    std::ofstream egg(dir / "egg.obj");
-    const int nu = 200, nv = 100;
-    for (int i = 0; i <= nv; ++i)
-      for (int j = 0; j < nu; ++j) {
-        const double th = M_PI * i / nv, ph = 2.0 * M_PI * j / nu;
-        egg << "v " << a * std::cos(th) << ' ' << b * std::sin(th) * std::cos(ph) << ' ' << b * std::sin(th) * std::sin(ph) << '\n';
-      }
-    for (int i = 0; i < nv; ++i)
-      for (int j = 0; j < nu; ++j) {
-        const int p = i * nu + j + 1, q = i * nu + (j + 1) % nu + 1, r = p + nu, t = q + nu;
-        egg << "f " << p << ' ' << r << ' ' << q << "\nf " << q << ' ' << r << ' ' << t << '\n';
-      }
+    test::writeEggObj((dir / "egg.obj").string(), a, b);
     for (const char* name : {"cube", "egg"}) {
       std::ofstream urdf(dir / (std::string(name) + ".urdf"));
       urdf << "<robot name=\"" << name << "\"><link name=\"" << name << "\"><inertial>" << kBarInertial

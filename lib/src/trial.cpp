@@ -1,6 +1,8 @@
 #include "grasplab/trial.hpp"
 
 #include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
 #include <algorithm>
 #include <chrono>
@@ -296,8 +298,31 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
   if (out.robot && out.table && problems.empty()) {
     try {
       World world(spec.physics, out.materials);
-      world.addBody(out.table, tablePose(spec.scene), BodyOptions{"table", true, false});
+      Body& table = world.addBody(out.table, tablePose(spec.scene), BodyOptions{"table", true, false});
       const Body& robot = world.addBody(out.robot, btTransform::getIdentity(), BodyOptions{"robot", true, true});
+      // Each object's placement rectangle on the support surface: its corners over the table's
+      // top (a ray down onto the table within 2 mm of the surface), else objects fall off.
+      const btTransform surface = supportSurfaceFrame(table, spec.scene.support_surface);
+      const btVector3 up = surface.getBasis().getColumn(2);
+      world.bullet().updateAabbs();
+      for (const ObjectSpec& o : spec.objects) {
+        const PlacementSpec& place = o.placement;
+        for (int corner = 0; corner < 4; ++corner) {
+          const double x = place.center_m[0] + ((corner & 1) ? place.half_size_m[0] : -place.half_size_m[0]);
+          const double y = place.center_m[1] + ((corner & 2) ? place.half_size_m[1] : -place.half_size_m[1]);
+          const btVector3 point = surface * btVector3(x, y, 0);
+          btCollisionWorld::ClosestRayResultCallback hit(point + up * 0.05, point - up * 0.01);
+          world.bullet().rayTest(hit.m_rayFromWorld, hit.m_rayToWorld, hit);
+          const btMultiBodyLinkCollider* collider = hit.hasHit() ? btMultiBodyLinkCollider::upcast(hit.m_collisionObject) : nullptr;
+          const bool on_table = collider && collider->m_multiBody == &table.multibody() && std::fabs((hit.m_hitPointWorld - point).dot(up)) < 2e-3;
+          if (!on_table) {
+            std::ostringstream msg;
+            msg << "the placement rectangle's corner (" << x << ", " << y << ") m (table frame: center_m +- half_size_m) lies off the table's support surface";
+            problems.add(specLocation(spec, o.where, "objects." + o.name), msg.str());
+            break;
+          }
+        }
+      }
       double deepest = 0.0;
       for (const ContactPoint& c : world.penetrations(robot.index(), spec.physics.collision_margin_m))
         if (c.link_a == out.robot->root_link) deepest = std::max(deepest, -c.distance_m);
