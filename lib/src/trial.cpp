@@ -157,9 +157,10 @@ std::array<double, 2> sample2D(RandomStream& rng, const ErrorModel& m) {
   return {0.0, 0.0};
 }
 
-// The object's long axis in its root link frame: the principal axis of least inertia.
+// The object's long axis in its root link frame: the principal axis of least inertia of all its
+// links (joints at 0), as the default grasp site takes it (graspSiteInLink).
 btVector3 longAxisInLink(const RobotModel& m) {
-  const Inertial& in = m.links.front().inertial;
+  const Inertial in = m.compositeInertial();
   return in.principal_frame.getBasis().getColumn(in.leastMomentAxis());
 }
 
