@@ -99,6 +99,50 @@ void addAll(DiagnosticList& problems, const InputError& e) {
   for (const Diagnostic& d : e.diagnostics()) problems.add(d.where, d.message);
 }
 
+// Mistakes of a scene's layout that every trial would fail on, found in a world built once: the
+// table through the robot's fixed base (no arm motion leaves it; each launch would be
+// plan_failed), and an object's placement rectangle with a corner off the table top (a ray down
+// onto the table within 2 mm of its support surface at each corner), whose objects would fall.
+void checkSceneLayout(const ExperimentSpec& spec, const CompiledStudy& compiled, DiagnosticList& problems) {
+  try {
+    World world(spec.physics, compiled.materials);
+    Body& table = world.addBody(compiled.table, tablePose(spec.scene), BodyOptions{"table", true, false});
+    const Body& robot = world.addBody(compiled.robot, btTransform::getIdentity(), BodyOptions{"robot", true, true});
+    const btTransform surface = supportSurfaceFrame(table, spec.scene.support_surface);
+    const btVector3 up = surface.getBasis().getColumn(2);
+    world.bullet().updateAabbs();
+    for (const ObjectSpec& o : spec.objects) {
+      const PlacementSpec& place = o.placement;
+      for (int corner = 0; corner < 4; ++corner) {
+        const double x = place.center_m[0] + ((corner & 1) ? place.half_size_m[0] : -place.half_size_m[0]);
+        const double y = place.center_m[1] + ((corner & 2) ? place.half_size_m[1] : -place.half_size_m[1]);
+        const btVector3 point = surface * btVector3(x, y, 0);
+        btCollisionWorld::ClosestRayResultCallback hit(point + up * 0.05, point - up * 0.01);
+        world.bullet().rayTest(hit.m_rayFromWorld, hit.m_rayToWorld, hit);
+        const btMultiBodyLinkCollider* collider = hit.hasHit() ? btMultiBodyLinkCollider::upcast(hit.m_collisionObject) : nullptr;
+        const bool on_table = collider && collider->m_multiBody == &table.multibody() && std::fabs((hit.m_hitPointWorld - point).dot(up)) < 2e-3;
+        if (!on_table) {
+          std::ostringstream msg;
+          msg << "the placement rectangle's corner (" << x << ", " << y << ") m (table frame: center_m +- half_size_m) lies off the table's support surface";
+          problems.add(specLocation(spec, o.where, "objects." + o.name), msg.str());
+          break;
+        }
+      }
+    }
+    const RobotModel& robot_model = *compiled.robot;
+    double deepest = 0.0;
+    for (const ContactPoint& c : world.penetrations(robot.index(), spec.physics.collision_margin_m))
+      if (c.link_a == robot_model.root_link) deepest = std::max(deepest, -c.distance_m);
+    if (deepest > 0.0)
+      problems.add(specLocation(spec, SourceLocation{}, "scene.table_position_m"),
+                   "the table overlaps the robot's base link '" + robot_model.links[static_cast<std::size_t>(robot_model.root_link)].name + "' (" +
+                       std::to_string(deepest * 1e3) + " mm deep; table_position_m and table_yaw place the table in the world, the robot's base is at its origin)");
+  } catch (const std::exception& e) {
+    problems.add(specLocation(spec, SourceLocation{}, "scene"), std::string("the scene could not be built: ") + e.what());
+  }
+}
+
+
 template <class T>
 int indexOf(const std::vector<T>& entries, const std::string& name) {
   for (std::size_t i = 0; i < entries.size(); ++i)
@@ -294,53 +338,14 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
     problems.add(at("scene.support_surface"), "the table '" + spec.scene.table + "' declares " +
                                                   std::to_string(out.table->support_surfaces.size()) + " support surface(s); index " +
                                                   std::to_string(spec.scene.support_surface) + " does not exist");
-  // The table against the robot's fixed base, which no arm motion can move out of it: a scene
-  // that overlaps them would end every trial as plan_failed at its launch.
-  if (out.robot && out.table && problems.empty()) {
-    try {
-      World world(spec.physics, out.materials);
-      Body& table = world.addBody(out.table, tablePose(spec.scene), BodyOptions{"table", true, false});
-      const Body& robot = world.addBody(out.robot, btTransform::getIdentity(), BodyOptions{"robot", true, true});
-      // Each object's placement rectangle on the support surface: its corners over the table's
-      // top (a ray down onto the table within 2 mm of the surface), else objects fall off.
-      const btTransform surface = supportSurfaceFrame(table, spec.scene.support_surface);
-      const btVector3 up = surface.getBasis().getColumn(2);
-      world.bullet().updateAabbs();
-      for (const ObjectSpec& o : spec.objects) {
-        const PlacementSpec& place = o.placement;
-        for (int corner = 0; corner < 4; ++corner) {
-          const double x = place.center_m[0] + ((corner & 1) ? place.half_size_m[0] : -place.half_size_m[0]);
-          const double y = place.center_m[1] + ((corner & 2) ? place.half_size_m[1] : -place.half_size_m[1]);
-          const btVector3 point = surface * btVector3(x, y, 0);
-          btCollisionWorld::ClosestRayResultCallback hit(point + up * 0.05, point - up * 0.01);
-          world.bullet().rayTest(hit.m_rayFromWorld, hit.m_rayToWorld, hit);
-          const btMultiBodyLinkCollider* collider = hit.hasHit() ? btMultiBodyLinkCollider::upcast(hit.m_collisionObject) : nullptr;
-          const bool on_table = collider && collider->m_multiBody == &table.multibody() && std::fabs((hit.m_hitPointWorld - point).dot(up)) < 2e-3;
-          if (!on_table) {
-            std::ostringstream msg;
-            msg << "the placement rectangle's corner (" << x << ", " << y << ") m (table frame: center_m +- half_size_m) lies off the table's support surface";
-            problems.add(specLocation(spec, o.where, "objects." + o.name), msg.str());
-            break;
-          }
-        }
-      }
-      double deepest = 0.0;
-      for (const ContactPoint& c : world.penetrations(robot.index(), spec.physics.collision_margin_m))
-        if (c.link_a == out.robot->root_link) deepest = std::max(deepest, -c.distance_m);
-      if (deepest > 0.0)
-        problems.add(at("scene.table_position_m"),
-                     "the table overlaps the robot's base link '" + out.robot->links[static_cast<std::size_t>(out.robot->root_link)].name + "' (" +
-                         std::to_string(deepest * 1e3) + " mm deep; table_position_m and table_yaw place the table in the world, the robot's base is at its origin)");
-    } catch (const std::exception& e) {
-      problems.add(at("scene"), std::string("the scene could not be built: ") + e.what());
-    }
-  }
+  if (out.robot && out.table && problems.empty()) checkSceneLayout(spec, out, problems);
 
   std::set<std::string> object_names;
   for (const ObjectSpec& o : spec.objects) {
     const SourceLocation where = specLocation(spec, o.where, "objects." + o.name);
     if (!object_names.insert(o.name).second) problems.add(where, "object '" + o.name + "' is defined twice");
-    // No declared natural pose: it rests as its collision geometry does (resting_poses.hpp).
+    // Its declared inertia checked against its collision geometry, or replaced by the geometry's
+    // (mass_properties.hpp).
     std::shared_ptr<const RobotModel> loaded = loadAsset(o.asset, where);
     if (loaded && o.inertia_from_geometry) {
       loaded = withInertiaFromGeometry(loaded);
@@ -355,6 +360,7 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
       for (const std::string& concern : checkInertia(*loaded))
         out.notes.push_back("objects." + o.name + ": '" + o.asset + "' " + concern + "; inertia = \"from_geometry\" takes the geometry's");
     }
+    // No declared natural pose: it rests as its collision geometry does (resting_poses.hpp).
     std::vector<RestingPose> computed;
     auto model = withRestingPoses(loaded, &computed);
     if (!computed.empty()) {
