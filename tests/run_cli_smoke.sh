@@ -16,6 +16,10 @@ for f in "$assets"/robots/*.urdf "$assets"/scenes/*.urdf "$assets"/objects/*.urd
   check "inspect $(basename "$f")" "$grasplab" inspect "$f"
   check "inspect --json $(basename "$f")" sh -c "'$grasplab' inspect --json '$f' | /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); assert all(k in d for k in (\"links\",\"joints\",\"dof\",\"total_mass_kg\"))'"
 done
+# An articulated body as an object (--as-object): its grasp site and resting poses at joints 0;
+# without the flag a body with joints (a robot) shows none.
+check inspect-as-object sh -c "'$grasplab' inspect --json --as-object '$assets/robots/bh280.urdf' | /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); assert d[\"dof\"] > 0 and len(d[\"computed_resting_poses\"]) > 0 and d[\"grasp_site\"] is not None'"
+check inspect-robot-no-rests sh -c "'$grasplab' inspect --json '$assets/robots/bh280.urdf' | /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); assert d[\"computed_resting_poses\"] == [] and d[\"grasp_site\"] is None'"
 check smoke "$grasplab" smoke --assets "$assets" --seconds 2
 check plugins sh -c "'$grasplab' plugins | grep -q '^compliant_landing '"
 check plugins-json sh -c "'$grasplab' plugins --json | /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); p=[x for x in d[\"plugins\"] if x[\"name\"]==\"compliant_landing\"][0]; assert any(q[\"name\"]==\"strain_threshold_counts\" and q[\"default\"]==50 for q in p[\"parameters\"])'"

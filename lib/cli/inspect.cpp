@@ -25,7 +25,7 @@ btVector3 rpy(const btTransform& t) {
 
 nlohmann::json pose(const btTransform& t) { return {{"xyz", vec(t.getOrigin())}, {"rpy", vec(rpy(t))}}; }
 
-nlohmann::json toJson(const RobotModel& m) {
+nlohmann::json toJson(const RobotModel& m, bool as_object) {
   nlohmann::json links = nlohmann::json::array();
   for (const Link& l : m.links) {
     nlohmann::json shapes = nlohmann::json::array();
@@ -70,8 +70,8 @@ nlohmann::json toJson(const RobotModel& m) {
   for (const NaturalPose& p : m.natural_poses) poses.push_back({{"name", p.name}, {"on_surface", pose(p.on_surface)}});
   nlohmann::json resting = nlohmann::json::array();
   nlohmann::json site;
-  if (m.dof() == 0) site = pose(graspSiteInLink(m));
-  if (m.dof() == 0)
+  if (as_object) site = pose(graspSiteInLink(m));
+  if (as_object)
     for (const RestingPose& r : computeRestingPoses(m))
       resting.push_back({{"name", r.pose.name},
                          {"on_surface", pose(r.pose.on_surface)},
@@ -87,9 +87,10 @@ nlohmann::json toJson(const RobotModel& m) {
           {"total_mass_kg", m.totalMass()}};
 }
 
-// Declared natural poses, and for a body without joints the resting poses computed from its
-// collision geometry (what a study uses when none is declared).
-void printPoses(const RobotModel& m) {
+// Declared natural poses, and for an object (a body without joints, or any with --as-object) the
+// grasp site and the resting poses computed from its collision geometry, joints at 0 (what a study
+// uses when none is declared).
+void printPoses(const RobotModel& m, bool as_object) {
   if (!m.natural_poses.empty()) {
     std::cout << "\nnatural poses (declared)        xyz m, rpy rad\n";
     for (const NaturalPose& p : m.natural_poses) {
@@ -98,7 +99,7 @@ void printPoses(const RobotModel& m) {
                 << ' ' << o.z() << "   " << a.x() << ' ' << a.y() << ' ' << a.z() << '\n';
     }
   }
-  if (m.dof() != 0) return;
+  if (!as_object) return;
   const btTransform site = graspSiteInLink(m);
   const btVector3 o = site.getOrigin(), x = site.getBasis().getColumn(0);
   std::cout << "\ngrasp site" << (m.grasp_sites.empty() ? " (default: the centre of mass, x along the long axis)" : " '" + m.grasp_sites.front().name + "'")
@@ -116,7 +117,7 @@ void printPoses(const RobotModel& m) {
   if (resting.empty()) std::cout << "  none (no collision geometry with volume)\n";
 }
 
-void printText(const RobotModel& m) {
+void printText(const RobotModel& m, bool as_object) {
   std::cout << "robot " << m.name << "  (" << m.source_file << ")\n"
             << "links " << m.links.size() << ", joints " << m.joints.size() << ", degrees of freedom " << m.dof()
             << " (" << m.independentDof() << " independent), total mass " << std::fixed << std::setprecision(4)
@@ -153,7 +154,7 @@ void printText(const RobotModel& m) {
   std::cout << "\ninertia against the collision geometry (uniform density): "
             << (concerns.empty() ? "consistent\n" : std::to_string(concerns.size()) + " concern(s)\n");
   for (const std::string& c : concerns) std::cout << "  " << c << '\n';
-  printPoses(m);
+  printPoses(m, as_object);
 }
 
 }  // namespace
@@ -161,14 +162,18 @@ void printText(const RobotModel& m) {
 Action addInspect(CLI::App& app, const CommonOptions& common) {
   auto file = std::make_shared<std::string>();
   auto json = std::make_shared<bool>(false);
+  auto as_object = std::make_shared<bool>(false);
   app.add_option("file", *file, "URDF file")->required();
   app.add_flag("--json", *json, "machine-readable output (links, joints, dof, total_mass_kg, ...)");
-  return [file, json, &common]() {
+  app.add_flag("--as-object", *as_object,
+               "show the grasp site and computed resting poses (joints at 0) for a body with joints too, as a study would use them for an object");
+  return [file, json, as_object, &common]() {
     std::string assets = common.assets.empty() ? defaultAssetDirectory() : common.assets;
     const UrdfLoadOptions options = defaultLoadOptions(assets, common.package_path);
     const auto model = loadUrdfFile(*file, options);
-    if (*json) std::cout << toJson(*model).dump(2) << '\n';
-    else printText(*model);
+    const bool object = *as_object || model->dof() == 0;
+    if (*json) std::cout << toJson(*model, object).dump(2) << '\n';
+    else printText(*model, object);
     return 0;
   };
 }
