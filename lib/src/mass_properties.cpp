@@ -23,7 +23,7 @@ btMatrix3x3 outer(const btVector3& a, const btVector3& b) {
 btMatrix3x3 diagonal(double x, double y, double z) { return btMatrix3x3(x, 0, 0, 0, y, 0, 0, 0, z); }
 
 // The outward unit normals of a hull's faces and each face's vertex loop (counter-clockwise seen
-// from outside), on the points as given (the hull's own vertices are rounded to its integer grid).
+// from outside), on the points as given; faces without area left out.
 struct HullFaces {
   std::vector<btVector3> vertices;
   std::vector<std::vector<int>> loops;
@@ -35,23 +35,14 @@ HullFaces hullFaces(const std::vector<btVector3>& points) {
   btConvexHullComputer hull;
   detail::computeHull(hull, points);
   if (hull.vertices.size() < 4 || hull.faces.size() < 4) return out;
-  for (int i = 0; i < hull.vertices.size(); ++i) out.vertices.push_back(points[static_cast<std::size_t>(hull.original_vertex_index[i])]);
-  btVector3 centre(0, 0, 0);
-  for (const btVector3& v : out.vertices) centre += v;
-  centre /= static_cast<double>(out.vertices.size());
-  for (const std::vector<int>& edges : detail::hullFaceEdges(hull)) {
-    std::vector<int> loop;
-    for (int e : edges) loop.push_back(hull.edges[e].getSourceVertex());
-    btVector3 newell(0, 0, 0), mid(0, 0, 0);
-    for (std::size_t k = 0; k < loop.size(); ++k) {
-      newell += out.vertices[static_cast<std::size_t>(loop[k])].cross(out.vertices[static_cast<std::size_t>(loop[(k + 1) % loop.size()])]);
-      mid += out.vertices[static_cast<std::size_t>(loop[k])];
-    }
-    if (newell.length2() < 1e-36) continue;  // a sliver without area
-    mid /= static_cast<double>(loop.size());
-    if (newell.dot(mid - centre) < 0.0) std::reverse(loop.begin(), loop.end()), newell = -newell;
+  detail::HullPolygons polygons = detail::hullPolygons(hull, points);
+  out.vertices = std::move(polygons.vertices);
+  for (std::size_t f = 0; f < polygons.loops.size(); ++f) {
+    if (polygons.newell[f].length2() < 1e-36) continue;  // a sliver without area
+    std::vector<int>& loop = polygons.loops[f];
+    if (polygons.winding[f] < 0.0) std::reverse(loop.begin(), loop.end());
     out.loops.push_back(std::move(loop));
-    out.normals.push_back(newell.normalized());
+    out.normals.push_back(polygons.newell[f].normalized());
   }
   return out;
 }

@@ -124,6 +124,32 @@ std::vector<std::vector<int>> hullFaceEdges(const btConvexHullComputer& hull) {
   return faces;
 }
 
+HullPolygons hullPolygons(const btConvexHullComputer& hull, const std::vector<btVector3>& points) {
+  HullPolygons out;
+  out.vertices.resize(static_cast<std::size_t>(hull.vertices.size()));
+  for (int i = 0; i < hull.vertices.size(); ++i)
+    out.vertices[static_cast<std::size_t>(i)] = points[static_cast<std::size_t>(hull.original_vertex_index[i])];
+  btVector3 centre(0, 0, 0);
+  for (const btVector3& v : out.vertices) centre += v;
+  if (!out.vertices.empty()) centre /= static_cast<double>(out.vertices.size());
+  out.edges = hullFaceEdges(hull);
+  out.loops.resize(out.edges.size());
+  out.newell.assign(out.edges.size(), btVector3(0, 0, 0));
+  out.winding.assign(out.edges.size(), 1.0);
+  for (std::size_t f = 0; f < out.edges.size(); ++f) {
+    std::vector<int>& loop = out.loops[f];
+    for (int e : out.edges[f]) loop.push_back(hull.edges[e].getSourceVertex());
+    btVector3 centroid(0, 0, 0);
+    for (std::size_t k = 0; k < loop.size(); ++k) {
+      out.newell[f] += out.vertices[static_cast<std::size_t>(loop[k])].cross(out.vertices[static_cast<std::size_t>(loop[(k + 1) % loop.size()])]);
+      centroid += out.vertices[static_cast<std::size_t>(loop[k])];
+    }
+    centroid /= static_cast<double>(loop.size());
+    if (out.newell[f].dot(centroid - centre) < 0.0) out.newell[f] = -out.newell[f], out.winding[f] = -1.0;
+  }
+  return out;
+}
+
 bool shrunkConvexHull(const std::vector<btVector3>& points, double margin, std::size_t max_vertices,
                       std::vector<btVector3>& hull, double& applied_margin) {
   if (points.size() < 4) return false;

@@ -34,4 +34,16 @@ double computeHull(btConvexHullComputer& hull, const std::vector<btVector3>& poi
 // edge hull.faces[f] names; edge k runs from its source vertex to its target, the next edge's source.
 std::vector<std::vector<int>> hullFaceEdges(const btConvexHullComputer& hull);
 
+// A computed hull's polygons on the points it was computed from (`points`, as passed to
+// computeHull; the hull's own vertices are rounded to its integer grid, which tilts the faces of
+// a long object by microradians).
+struct HullPolygons {
+  std::vector<btVector3> vertices;          // hull vertex i at points[hull.original_vertex_index[i]]
+  std::vector<std::vector<int>> edges;      // per face: hullFaceEdges
+  std::vector<std::vector<int>> loops;      // per face: the source vertex of each of its edges
+  std::vector<btVector3> newell;            // per face: Newell's vector turned outward (length: twice the area)
+  std::vector<double> winding;              // per face: 1, or -1 where the loop turns clockwise seen from outside
+};
+HullPolygons hullPolygons(const btConvexHullComputer& hull, const std::vector<btVector3>& points);
+
 }  // namespace grasplab::detail

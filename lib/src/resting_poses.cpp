@@ -48,37 +48,20 @@ std::vector<RestingPose> computeRestingPoses(const RobotModel& object, const Res
   detail::computeHull(hull, surface.points);
   if (hull.vertices.size() < 4 || hull.faces.size() < 4) return {};  // flat or degenerate: no faces to rest on
 
-  // The hull's vertices as given (its own are rounded to its integer grid, which tilts the
-  // faces of a long object by microradians).
-  std::vector<btVector3> vertex(static_cast<std::size_t>(hull.vertices.size()));
-  for (int i = 0; i < hull.vertices.size(); ++i) vertex[static_cast<std::size_t>(i)] = surface.points[static_cast<std::size_t>(hull.original_vertex_index[i])];
   const btVector3 com = object.compositeInertial().principal_frame.getOrigin();
-  btVector3 hull_centre(0, 0, 0);
-  for (const btVector3& v : vertex) hull_centre += v;
-  hull_centre /= static_cast<double>(vertex.size());
 
   // The hull's polygons: vertex loops, the face each edge bounds, outward normals.
-  const std::vector<std::vector<int>> loop_edges = detail::hullFaceEdges(hull);
+  const detail::HullPolygons polygons = detail::hullPolygons(hull, surface.points);
+  const std::vector<btVector3>& vertex = polygons.vertices;
+  const std::vector<std::vector<int>>& loop_edges = polygons.edges;
+  const std::vector<std::vector<int>>& loops = polygons.loops;  // loops[f][k]: the source of loop_edges[f][k]
+  const std::vector<btVector3>& newell = polygons.newell;
+  // Newell's vector follows the loop's turn; `winding` makes the edge test inward-positive.
+  const std::vector<double>& winding = polygons.winding;
   const int polygon_count = static_cast<int>(loop_edges.size());
-  std::vector<std::vector<int>> loops(loop_edges.size());  // loops[f][k]: the source of loop_edges[f][k]
-  std::vector<btVector3> newell(loops.size(), btVector3(0, 0, 0));
-  std::vector<double> winding(loops.size(), 1.0);
   std::vector<int> polygon_of_edge(static_cast<std::size_t>(hull.edges.size()), -1);
-  for (int f = 0; f < polygon_count; ++f) {
-    const std::size_t fi = static_cast<std::size_t>(f);
-    for (int e : loop_edges[fi]) {
-      loops[fi].push_back(hull.edges[e].getSourceVertex());
-      polygon_of_edge[static_cast<std::size_t>(e)] = f;
-    }
-    btVector3 centroid(0, 0, 0);
-    for (std::size_t k = 0; k < loops[fi].size(); ++k) {
-      newell[fi] += vertex[static_cast<std::size_t>(loops[fi][k])].cross(vertex[static_cast<std::size_t>(loops[fi][(k + 1) % loops[fi].size()])]);
-      centroid += vertex[static_cast<std::size_t>(loops[fi][k])];
-    }
-    centroid /= static_cast<double>(loops[fi].size());
-    // Newell's vector follows the loop's turn; `winding` makes the edge test inward-positive.
-    if (newell[fi].dot(centroid - hull_centre) < 0.0) newell[fi] = -newell[fi], winding[fi] = -1.0;
-  }
+  for (int f = 0; f < polygon_count; ++f)
+    for (int e : loop_edges[static_cast<std::size_t>(f)]) polygon_of_edge[static_cast<std::size_t>(e)] = f;
   auto across = [&](int edge) {
     return polygon_of_edge[static_cast<std::size_t>(hull.edges[edge].getReverseEdge() - &hull.edges[0])];
   };

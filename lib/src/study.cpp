@@ -201,7 +201,6 @@ void writeStudyTable(Database& db, const std::map<std::string, std::string>& ent
   db.exec("COMMIT");
 }
 
-// The descriptor identity: its text, plus what the command line changed.
 // Every file the study's models were built from (URDFs and meshes), one "sha256  path" line
 // each, sorted: what a resumed study must still be simulating.
 std::string assetFingerprint(const CompiledStudy& study) {
@@ -226,6 +225,7 @@ std::string assetFingerprint(const CompiledStudy& study) {
   return s.str();
 }
 
+// The descriptor identity: its text, plus what the command line changed.
 std::string configurationText(const CompiledStudy& study, const std::vector<Condition>& conditions) {
   std::ostringstream s;
   s << study.spec.descriptor_text << "\n# effective: seed=" << study.spec.seed;
