@@ -203,6 +203,20 @@ TEST(Materials, PairEntriesAndCombinationRule) {
   EXPECT_THROW(MaterialTable::load(test::dataPath("bad_inputs/materials_unknown_key.toml")), InputError);
 }
 
+// The text a resumed study compares: every material and pair, exact, and any change shows.
+TEST(Materials, CanonicalTextListsEveryCoefficientExactly) {
+  const MaterialTable& t = test::options().materials;
+  const std::string text = t.canonicalText();
+  for (const auto& [name, c] : t.materials()) EXPECT_NE(text.find("material " + name + ": "), std::string::npos) << name;
+  EXPECT_NE(text.find("pair plastic rubber: lateral_friction=1 "), std::string::npos) << text;
+  EXPECT_EQ(MaterialTable::load(test::assetPath("materials.toml")).canonicalText(), text);  // the same file, the same text
+  MaterialTable nudged = t;
+  ContactCoefficients rubber = nudged.material("rubber");
+  rubber.contact_damping_nspm = std::nextafter(rubber.contact_damping_nspm, 1e9);  // one ulp
+  nudged.setMaterial("rubber", rubber);
+  EXPECT_NE(nudged.canonicalText(), text);
+}
+
 }  // namespace
 }  // namespace grasplab
 

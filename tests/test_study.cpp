@@ -430,6 +430,19 @@ steps = [{ plugin = "compliant_landing", role = "landing" }]
   } catch (const InputError& e) {
     EXPECT_NE(std::string(e.what()).find("asset files changed"), std::string::npos) << e.what();
   }
+  // The same descriptor and assets under other contact materials (an edited materials.toml).
+  CompiledStudy rubbed = study;
+  ContactCoefficients slippery = study.materials.material("default");
+  slippery.lateral_friction *= 0.5;
+  rubbed.materials.setMaterial("default", slippery);
+  try {
+    runStudy(rubbed, o);
+    ADD_FAILURE() << "resumed under changed contact materials";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("contact_materials changed"), std::string::npos) << what;
+    EXPECT_NE(what.find("material default"), std::string::npos) << what;  // names the line that differs
+  }
   EXPECT_EQ(runStudy(study, o).trials_resumed, 1);  // the unchanged study still resumes
 }
 

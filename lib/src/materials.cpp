@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <toml++/toml.h>
 
 #include "grasplab/error.hpp"
@@ -50,6 +51,22 @@ ContactCoefficients MaterialTable::combine(const std::string& a, const std::stri
   auto it = pairs_.find(key(a, b));
   if (it != pairs_.end()) return it->second;
   return combine(material(a), material(b));
+}
+
+std::string MaterialTable::canonicalText() const {
+  auto line = [](const ContactCoefficients& c) {
+    char buf[256];
+    std::snprintf(buf, sizeof buf,
+                  "lateral_friction=%.17g spinning_friction_m=%.17g rolling_friction_m=%.17g restitution=%.17g "
+                  "contact_stiffness_npm=%.17g contact_damping_nspm=%.17g\n",
+                  c.lateral_friction, c.spinning_friction, c.rolling_friction, c.restitution, c.contact_stiffness_npm,
+                  c.contact_damping_nspm);
+    return std::string(buf);
+  };
+  std::string out;
+  for (const auto& [name, c] : materials_) out += "material " + name + ": " + line(c);
+  for (const auto& [names, c] : pairs_) out += "pair " + names.first + " " + names.second + ": " + line(c);
+  return out;
 }
 
 namespace {

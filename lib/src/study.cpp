@@ -225,6 +225,20 @@ std::string assetFingerprint(const CompiledStudy& study) {
   return s.str();
 }
 
+// "was: LINE; now: LINE" for the first line in which two texts differ ("(none)" past an end).
+std::string firstDifference(const std::string& was, const std::string& now) {
+  std::istringstream a(was), b(now);
+  std::string la, lb;
+  while (true) {
+    const bool more_a = static_cast<bool>(std::getline(a, la));
+    const bool more_b = static_cast<bool>(std::getline(b, lb));
+    if (!more_a && !more_b) return "was and is the same text";
+    if (!more_a) la = "(none)";
+    if (!more_b) lb = "(none)";
+    if (!more_a || !more_b || la != lb) return "was: " + la + "; now: " + lb;
+  }
+}
+
 // The descriptor identity: its text, plus what the command line changed.
 std::string configurationText(const CompiledStudy& study, const std::vector<Condition>& conditions) {
   std::ostringstream s;
@@ -472,6 +486,8 @@ StudyResult runStudy(const CompiledStudy& study, const StudyOptions& options) {
   const std::string config = configurationText(study, conditions);
   const std::string config_sha = sha256Hex(config);
   const std::string assets = assetFingerprint(study);
+  const std::string materials = study.materials.canonicalText();
+  const std::string plugins = pluginVersions(study);
 
   const std::string db_path = dir + "/results.sqlite";
   const bool existed = fs::exists(db_path);
@@ -494,6 +510,17 @@ StudyResult runStudy(const CompiledStudy& study, const StudyOptions& options) {
       throw InputError(SourceLocation{dir, 0, 0, ""},
                        "the study's asset files changed since its trials were run (results.sqlite's study table lists "
                        "them with their sha256); --resume continues only the same study; choose another --out");
+    // Folders written before a key was recorded resume without its check.
+    const std::pair<const char*, std::string> simulated[] = {
+        {"contact_materials", materials},
+        {"plugin_versions", plugins},
+        {"grasplab_version", kVersion},
+    };
+    for (const auto& [key, now] : simulated)
+      if (meta.count(key) && meta[key] != now)
+        throw InputError(SourceLocation{dir, 0, 0, ""},
+                         std::string("the study's ") + key + " changed since its trials were run (" +
+                             firstDifference(meta[key], now) + "); --resume continues only the same study; choose another --out");
   }
   writeStudyTable(db, {{"study", study.spec.name},
                        {"seed", std::to_string(study.spec.seed)},
@@ -502,8 +529,9 @@ StudyResult runStudy(const CompiledStudy& study, const StudyOptions& options) {
                        {"descriptor_sha256", sha256Hex(study.spec.descriptor_text)},
                        {"configuration_sha256", config_sha},
                        {"asset_files", assets},
+                       {"contact_materials", materials},
                        {"grasplab_version", kVersion},
-                       {"plugin_versions", pluginVersions(study)}});
+                       {"plugin_versions", plugins}});
 
   // The work: every (condition, trial) without a row.
   std::set<std::pair<std::string, int>> done;

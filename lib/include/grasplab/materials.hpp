@@ -48,6 +48,10 @@ class MaterialTable {
   void setPair(const std::string& a, const std::string& b, const ContactCoefficients& c);
   const std::map<std::string, ContactCoefficients>& materials() const { return materials_; }
   bool hasPair(const std::string& a, const std::string& b) const;
+  // Every material and pair entry with all its coefficients, one line each in name order, the
+  // numbers exact (17 significant digits): two tables with the same text simulate the same
+  // contacts. A resumed study compares it with the one its trials were run with.
+  std::string canonicalText() const;
 
  private:
   static std::pair<std::string, std::string> key(const std::string& a, const std::string& b);
