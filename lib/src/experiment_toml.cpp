@@ -480,6 +480,19 @@ void forEachNamed(const std::string& file, TableReader& root, const std::string&
 
 }  // namespace
 
+// Every table, array and key under `node`, by dotted path, with where it was written.
+void recordKeyLocations(const std::string& file, const toml::node& node, const std::string& path,
+                        std::map<std::string, SourceLocation>& out) {
+  const auto& b = node.source().begin;
+  if (!path.empty()) out[path] = SourceLocation{file, static_cast<int>(b.line), static_cast<int>(b.column), path};
+  if (const toml::table* t = node.as_table()) {
+    for (const auto& [key, child] : *t)
+      recordKeyLocations(file, child, path.empty() ? std::string(key.str()) : path + "." + std::string(key.str()), out);
+  } else if (const toml::array* a = node.as_array()) {
+    for (std::size_t i = 0; i < a->size(); ++i) recordKeyLocations(file, (*a)[i], path + "[" + std::to_string(i) + "]", out);
+  }
+}
+
 ExperimentSpec parseExperiment(const std::string& toml_text, const std::string& source_name) {
   toml::table root;
   try {
@@ -492,6 +505,7 @@ ExperimentSpec parseExperiment(const std::string& toml_text, const std::string& 
   ExperimentSpec spec;
   spec.source_file = source_name;
   spec.descriptor_text = toml_text;
+  recordKeyLocations(source_name, root, "", spec.key_locations);
   DiagnosticList problems;
   const std::string& file = source_name;
   TableReader top(file, root, "", problems);

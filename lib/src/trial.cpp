@@ -54,6 +54,16 @@ SourceLocation specLocation(const ExperimentSpec& spec, const SourceLocation& wh
   SourceLocation w = where;
   if (w.file.empty()) w.file = spec.source_file.empty() ? "<experiment>" : spec.source_file;
   if (!element.empty()) w.element = element;
+  // Without a line of its own: the key's, or that of the nearest enclosing table the descriptor
+  // wrote (a key left at its default has none).
+  for (std::string path = element; w.line == 0 && !path.empty();) {
+    if (auto it = spec.key_locations.find(path); it != spec.key_locations.end()) {
+      w.line = it->second.line;
+      w.column = it->second.column;
+    }
+    const std::size_t dot = path.find_last_of('.');
+    path = dot == std::string::npos ? std::string() : path.substr(0, dot);
+  }
   return w;
 }
 

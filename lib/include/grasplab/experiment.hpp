@@ -160,6 +160,10 @@ struct ExperimentSpec {
   SuccessSpec success;
   FactorLevels factors;
   bool grant_ground_truth = false;  // primitives see ground truth (results say so); default off
+  // Where the descriptor wrote each table and key, by dotted path ("scene", "scene.robot",
+  // "methods.m.steps[0].plugin"): checks made after parsing name the line of what they refuse.
+  // Empty for a study built in C++.
+  std::map<std::string, SourceLocation> key_locations;
 };
 
 // Checks what needs more than the file itself: every factor level names an entry, assets exist
