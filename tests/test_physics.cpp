@@ -200,6 +200,33 @@ TEST(Determinism, SameSceneTwiceGivesBitIdenticalStates) {
   EXPECT_NE(a.front(), a.back()) << "the scene should move between the samples";
 }
 
+// The whole-body centre of mass a trial judges lift and placement by: a one-link body's is its
+// root's, bit for bit; a hand's follows its fingers as the mass-weighted mean of its links'.
+TEST(Body, CentreOfMassIsTheMassWeightedMeanOfItsLinks) {
+  World world(PhysicsSettings{}, test::options().materials);
+  Body& pen = world.addBody(test::load("objects/pen.urdf"), btTransform(btQuaternion(btVector3(0, 0, 1), 0.3), btVector3(0.2, 0.1, 0.08)),
+                            BodyOptions{"pen", false, true});
+  EXPECT_EQ(pen.centreOfMass(), pen.multibody().getBasePos());
+  const auto hand = test::load("robots/bh280.urdf");
+  Body& b = world.addBody(hand, btTransform(btQuaternion::getIdentity(), btVector3(0, 0, 0.5)), BodyOptions{"hand", true, true});
+  auto byHand = [&] {
+    btVector3 weighted(0, 0, 0);
+    double total = 0.0;
+    for (std::size_t i = 0; i < hand->links.size(); ++i) {
+      const double m = hand->links[i].inertial.mass_kg;
+      weighted += (b.linkPose(static_cast<int>(i)) * hand->links[i].inertial.principal_frame.getOrigin()) * m;
+      total += m;
+    }
+    return weighted / total;
+  };
+  const btVector3 open = b.centreOfMass();
+  EXPECT_LT((open - byHand()).length(), 1e-12);
+  b.resetJointPosition(hand->findJoint("bh_finger1_inner_joint"), 1.5);
+  const btVector3 closed = b.centreOfMass();
+  EXPECT_LT((closed - byHand()).length(), 1e-12);
+  EXPECT_GT((closed - open).length(), 1e-4) << "closing a finger moves the hand's centre of mass";
+}
+
 TEST(Mimic, HandCouplingHoldsWhileTheFingersMove) {
   const auto hand = test::load("robots/bh280.urdf");
   PhysicsSettings settings;

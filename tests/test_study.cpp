@@ -255,6 +255,14 @@ TEST(Descriptor, EveryProblemIsReportedAtOnce) {
   } catch (const InputError& e) {
     EXPECT_EQ(e.diagnostics().size(), 4u) << e.what();
   }
+  // An unknown error kind is one problem, not one more for each key that kind would not take.
+  try {
+    parseExperiment("[study]\nname = \"a\"\n[perception.p]\nobject_yaw = { kind = \"rnig\", min_deg = 2, max_deg = 5 }\n", "kind.toml");
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    ASSERT_EQ(e.diagnostics().size(), 1u) << e.what();
+    EXPECT_NE(std::string(e.what()).find("did you mean 'ring'"), std::string::npos) << e.what();
+  }
 }
 
 TEST(Descriptor, CompilingFindsAssetPluginAndFactorProblems) {
@@ -270,6 +278,8 @@ asset = "objects/ghost.urdf"
 steps = [{ plugin = "compliant_landing", parameters = { strain_threshold_counts = 1e9, nonsense = 1 } }, { plugin = "no_such" }]
 [factors]
 method = ["m", "n"]
+[scene]
+robot = "robots/nope.urdf"
 )toml",
                                         "compile.toml");
   spec.asset_directory = test::assetPath("");
@@ -283,6 +293,8 @@ method = ["m", "n"]
   EXPECT_NE(all.find("nonsense"), std::string::npos) << all;
   EXPECT_NE(all.find("no plugin named 'no_such'"), std::string::npos) << all;
   EXPECT_NE(all.find("no method named 'n'"), std::string::npos) << all;
+  // Found after parsing, still at the key's line and column.
+  EXPECT_NE(all.find("compile.toml:14:9: scene.robot: asset 'robots/nope.urdf' not found"), std::string::npos) << all;
 }
 
 const char* kTwoMethods = R"toml(

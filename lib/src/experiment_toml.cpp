@@ -342,6 +342,7 @@ void readErrorModel(const std::string& file, TableReader& parent, const std::str
     return is_angle ? r.angle(stem, v, 0.0, bound) : r.real(stem + "_m", v, 0.0, bound, "m");
   };
   ErrorModel m;
+  bool known_kind = true;  // an unknown kind is one error, not one per key it does not take
   if (kind == "none") {
     m.kind = ErrorModel::Kind::none;
   } else if (kind == "gaussian") {
@@ -356,16 +357,17 @@ void readErrorModel(const std::string& file, TableReader& parent, const std::str
     if (!lo || !hi) r.error(*t, "", "a ring error needs min and max" + std::string(is_angle ? " (_rad or _deg)" : "_m"));
     else if (m.min > m.max) r.error(*t, "", "min must not exceed max");
   } else {
+    known_kind = false;
     const std::string near = closestMatch(kind, {"none", "gaussian", "uniform", "ring"});
     r.error(*t->get("kind"), "kind", "unknown error kind '" + kind + "' (none, gaussian, uniform, ring" +
                                          (near.empty() ? "" : "; did you mean '" + near + "'?") + ")");
   }
   // The keys of the other kinds are still accepted by finish() only when they belong to this kind.
-  if (m.kind != ErrorModel::Kind::gaussian) {
+  if (known_kind && m.kind != ErrorModel::Kind::gaussian) {
     for (const char* k : {"sigma_m", "sigma_rad", "sigma_deg"})
       if (t->contains(k)) r.error(*t->get(k), k, "only a gaussian error takes a sigma");
   }
-  if (m.kind == ErrorModel::Kind::none || m.kind == ErrorModel::Kind::gaussian) {
+  if (known_kind && (m.kind == ErrorModel::Kind::none || m.kind == ErrorModel::Kind::gaussian)) {
     for (const char* k : {"min_m", "min_rad", "min_deg", "max_m", "max_rad", "max_deg"})
       if (t->contains(k)) r.error(*t->get(k), k, "only uniform and ring errors take min or max");
   }

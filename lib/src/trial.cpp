@@ -661,9 +661,9 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
   }
   (void)session.sense(0.0);
   const btVector3 wrist_at_launch = session.lastWrench().force;
-  // Positions are judged at the object's centre of mass (its root link's), not its frame origin,
-  // which can lie at one end and swing far when the object turns in the grasp.
-  auto comOf = [&] { return object.multibody().getBasePos(); };
+  // Positions are judged at the object's centre of mass (all its links', for an articulated one),
+  // not its frame origin, which can lie at one end and swing far when the object turns in the grasp.
+  auto comOf = [&] { return object.centreOfMass(); };
   const btVector3 object_start = comOf();
   const btVector3 long_axis = longAxisInLink(object_model);
   const double elevation_start = elevation(object.rootPose().getBasis() * long_axis, normal);

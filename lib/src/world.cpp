@@ -634,6 +634,20 @@ btTransform Body::framePose(const std::string& name) const {
   return linkPose(frame.link) * frame.in_link;
 }
 
+btVector3 Body::centreOfMass() const {
+  const int links = multibody_->getNumLinks();
+  if (links == 0) return multibody_->getBasePos();
+  ensureKinematics();
+  double total = model_->links[0].inertial.mass_kg;
+  btVector3 weighted = multibody_->getBasePos() * total;
+  for (int i = 0; i < links; ++i) {
+    const double m = model_->links.at(static_cast<std::size_t>(i + 1)).inertial.mass_kg;
+    weighted += multibody_->getLink(i).m_cachedWorldTransform.getOrigin() * m;
+    total += m;
+  }
+  return total > 0.0 ? weighted / total : multibody_->getBasePos();
+}
+
 btVector3 Body::rootLinearVelocity() const { return multibody_->getBaseVel(); }
 btVector3 Body::rootAngularVelocity() const { return multibody_->getBaseOmega(); }
 

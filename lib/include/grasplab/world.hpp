@@ -61,6 +61,9 @@ class Body {
   btTransform linkPose(int model_link) const;
   btTransform framePose(const std::string& link_or_frame) const;
   btTransform rootPose() const { return linkPose(0); }
+  // The whole body's centre of mass (m, world): the mass-weighted mean of its links' (the root's
+  // own, exactly, for a body of one link).
+  btVector3 centreOfMass() const;
   btVector3 rootLinearVelocity() const;   // m/s, world, of the root's COM
   btVector3 rootAngularVelocity() const;  // rad/s, world
 
