@@ -12,7 +12,9 @@
 #include "grasplab/arm_control.hpp"
 #include "grasplab/finger_control.hpp"
 #include "grasplab/hand_kinematics.hpp"
+#include "grasplab/primitive.hpp"
 #include "grasplab/random.hpp"
+#include "grasplab/robot_session.hpp"
 #include "grasplab/scene.hpp"
 #include "grasplab/sensors.hpp"
 #include "grasplab/world.hpp"
@@ -208,6 +210,39 @@ TEST(WristForceTorque, ExternalFingertipForceShowsUpWithTheRightSignAndSize) {
   EXPECT_LT((dt - edt).length(), 0.02 * edt.length())
       << "change (" << dt.x() << ", " << dt.y() << ", " << dt.z() << ") N m, expected (" << edt.x() << ", " << edt.y() << ", "
       << edt.z() << ") N m";
+}
+
+// A primitive's frame carries the whole sensor-in-palm transform, so that it can take the wrist
+// torque about any point of the hand: about a fingertip, a push on that tip alone shows none.
+TEST(WristForceTorque, APrimitiveTakesTheTorqueAboutAFingertipFromItsFrame) {
+  World world(PhysicsSettings{}, test::options().materials);
+  Body& robot = world.addBody(test::load("robots/wam7_bh280.urdf"), btTransform::getIdentity(), BodyOptions{"robot", true, true});
+  RobotSession session(world, robot, SessionParams{});
+  const grasplab_sensor_frame raw = session.sense(0.0);
+  // The sensor frame is the hand's root link frame (bh_base), the palm frame bh_palm_surface.
+  const btTransform expected = robot.framePose("bh_palm_surface").inverse() * robot.framePose("bh_base");
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(raw.sensor_in_palm_m[k], expected.getOrigin()[k], 1e-9) << k;
+  EXPECT_NEAR(raw.sensor_in_palm_m[2], -0.08, 1e-9);  // 80 mm behind the palm surface (URDF)
+  const btQuaternion q = expected.getRotation();
+  const double dot = q.x() * raw.sensor_in_palm_xyzw[0] + q.y() * raw.sensor_in_palm_xyzw[1] + q.z() * raw.sensor_in_palm_xyzw[2] +
+                     q.w() * raw.sensor_in_palm_xyzw[3];
+  EXPECT_NEAR(std::fabs(dot), 1.0, 1e-9);
+  // The wrench a push P on finger 3's tip gives (the arm's on the hand: -P, about the sensor
+  // origin -(tip - o) x P), written into the frame in sensor axes.
+  grasplab_sensor_frame pushed = raw;
+  const plugin::SensorFrame view(raw);
+  const plugin::Vec3 tip = view.fingertip(2), origin = view.sensorOriginPalm();
+  const plugin::Vec3 push(1.5, -1.0, 2.4);  // N, palm axes
+  const Eigen::Quaterniond palm_from_sensor(raw.sensor_in_palm_xyzw[3], raw.sensor_in_palm_xyzw[0], raw.sensor_in_palm_xyzw[1],
+                                            raw.sensor_in_palm_xyzw[2]);
+  const plugin::Vec3 f_sensor = palm_from_sensor.inverse() * plugin::Vec3(-push);
+  const plugin::Vec3 t_sensor = palm_from_sensor.inverse() * plugin::Vec3(-(tip - origin).cross(push));
+  for (int k = 0; k < 3; ++k) pushed.wrist_force_n[k] = f_sensor[k], pushed.wrist_torque_nm[k] = t_sensor[k];
+  const plugin::SensorFrame frame(pushed);
+  EXPECT_LT(frame.wristTorquePalmAbout(tip).norm(), 1e-12);
+  EXPECT_GT(frame.wristTorquePalmAbout(origin).norm(), 0.1);  // 3 N some 0.1-0.2 m from the sensor
+  EXPECT_LT((frame.wristTorquePalmAbout(origin) - palm_from_sensor * frame.wristTorque()).norm(), 1e-12);
+  EXPECT_LT((frame.wristForcePalm() + push).norm(), 1e-12);
 }
 
 TEST(SensorNoise, StatisticsMatchTheSpecificationAndAreReproducible) {

@@ -34,12 +34,16 @@ RobotSession::RobotSession(World& world, Body& robot, const SessionParams& param
   const btVector3 g(world.settings().gravity_mps2[0], world.settings().gravity_mps2[1], world.settings().gravity_mps2[2]);
   arm_ = std::make_unique<OperationalSpaceController>(rig_, g, params.arm);
   fingers_ = std::make_unique<FingerController>(rig_, params.fingers);
-  // The sensor and the palm are on the same rigid link.
-  const btTransform palm_in_tip = rig_.control_in_tip;
-  if (rig_.wrist_sensor_link == rig_.tip_link)
-    sensor_in_palm_ = (palm_in_tip.inverse() * rig_.sensor_in_link).getRotation();
-  else
-    sensor_in_palm_ = btQuaternion::getIdentity();
+  // The sensor frame and the palm frame are both on the hand side of the sensor's fixed joint:
+  // their relation is fixed, taken here from the links' current poses (the same link's
+  // principal frame when the sensor's link is the tip link).
+  sensor_in_palm_ = rig_.control_in_tip.inverse() * rig_.sensor_in_link;
+  if (rig_.wrist_sensor_link >= 0 && rig_.wrist_sensor_link != rig_.tip_link) {
+    robot_.syncKinematics();
+    const btTransform palm = rig_.multibody->getLink(rig_.tip_link).m_cachedWorldTransform * rig_.control_in_tip;
+    const btTransform sensor = rig_.multibody->getLink(rig_.wrist_sensor_link).m_cachedWorldTransform * rig_.sensor_in_link;
+    sensor_in_palm_ = palm.inverse() * sensor;
+  }
 }
 
 RobotSession::~RobotSession() = default;
@@ -198,7 +202,8 @@ grasplab_sensor_frame RobotSession::sense(double primitive_time_s) {
     const auto tips = fingertipsInPalm(rig_);
     for (int i = 0; i < 3; ++i) put(f.fingertip_palm_m[i], tips[static_cast<std::size_t>(i)]);
   }
-  put(f.sensor_in_palm_xyzw, sensor_in_palm_);
+  put(f.sensor_in_palm_xyzw, sensor_in_palm_.getRotation());
+  put(f.sensor_in_palm_m, sensor_in_palm_.getOrigin());
   put(f.object_position_m, perception_.object_pose.getOrigin());
   put(f.object_orientation_xyzw, perception_.object_pose.getRotation());
   put(f.surface_point_m, perception_.surface_point);

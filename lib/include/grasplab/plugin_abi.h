@@ -16,7 +16,7 @@
 extern "C" {
 #endif
 
-#define GRASPLAB_PLUGIN_ABI_VERSION 6u   /* 2: host services (the grasp planner) in the frame; 3: lift-capacity ranking; 4: finger motor positions; 5: status reasons of up to 255 characters; 6: the planner's pose-error robustness */
+#define GRASPLAB_PLUGIN_ABI_VERSION 7u   /* 2: host services (the grasp planner) in the frame; 3: lift-capacity ranking; 4: finger motor positions; 5: status reasons of up to 255 characters; 6: the planner's pose-error robustness; 7: the sensor frame's origin in the palm frame */
 #define GRASPLAB_FINGERS 3
 #define GRASPLAB_MAX_ARM_JOINTS 8
 #define GRASPLAB_MAX_METRICS 16
@@ -127,6 +127,8 @@ typedef struct grasplab_sensor_frame {
    * the inner link holds and the motor's further travel goes to the outer link (3 rad of motor
    * per rad of outer link), so the motor reads more than the inner joint. */
   double finger_motor_rad[GRASPLAB_FINGERS];
+  /* The sensor frame's origin in the palm frame (m): the point wrist_torque_nm is about. */
+  double sensor_in_palm_m[3];
 } grasplab_sensor_frame;
 
 typedef struct grasplab_command {

@@ -39,6 +39,13 @@ class SensorFrame {
   Vec3 wristTorque() const { return vec3(raw_.wrist_torque_nm); }     // N m, sensor frame
   // The wrist force expressed in the palm frame.
   Vec3 wristForcePalm() const { return quat(raw_.sensor_in_palm_xyzw) * wristForce(); }
+  // The sensor frame's origin (m, palm frame): the point wristTorque() is about.
+  Vec3 sensorOriginPalm() const { return vec3(raw_.sensor_in_palm_m); }
+  // The wrist torque about a point given in the palm frame (N m, palm axes): about a fingertip,
+  // a push on that tip alone shows no torque.
+  Vec3 wristTorquePalmAbout(const Vec3& point_palm_m) const {
+    return quat(raw_.sensor_in_palm_xyzw) * wristTorque() + (sensorOriginPalm() - point_palm_m).cross(wristForcePalm());
+  }
   int strain(int finger) const { return raw_.strain_counts[finger]; }  // raw counts
   Vec3 fingertip(int finger) const { return vec3(raw_.fingertip_palm_m[finger]); }  // m, palm frame
   double fingerInner(int finger) const { return raw_.finger_inner_rad[finger]; }  // rad, inner joint

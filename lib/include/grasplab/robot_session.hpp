@@ -99,7 +99,7 @@ class RobotSession {
   std::unique_ptr<StrainGauges> strain_;
   std::unique_ptr<OperationalSpaceController> arm_;
   std::unique_ptr<FingerController> fingers_;
-  btQuaternion sensor_in_palm_;
+  btTransform sensor_in_palm_;  // the wrist sensor frame in the palm frame
   Perception perception_;
   const Body* object_ = nullptr;
   Wrench last_wrench_;
