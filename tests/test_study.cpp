@@ -458,6 +458,110 @@ steps = [{ plugin = "compliant_landing", role = "landing" }]
   EXPECT_EQ(runStudy(study, o).trials_resumed, 1);  // the unchanged study still resumes
 }
 
+// A batch-scheduler array: shards run their share of the trials (numbered across the study),
+// and merged into one folder they are the unsharded run's trials bit for bit; a folder of another
+// study or shard is refused, and what no merged folder holds is run.
+TEST(Study, ShardsRunTheirShareAndMergeIntoTheWholeStudyBitForBit) {
+  const CompiledStudy study = compiled(R"toml(
+[study]
+name = "sharded"
+seed = 11
+trials_per_condition = 4
+[objects.pen]
+asset = "objects/pen.urdf"
+[preshapes.cup]
+[perception.none]
+[perception.some]
+object_position = { kind = "gaussian", sigma_m = 0.01 }
+[methods.m]
+steps = [{ plugin = "compliant_landing", role = "landing" }]
+)toml");
+  namespace fs = std::filesystem;
+  const std::string root = ::testing::TempDir() + "grasplab_shards/";
+  fs::remove_all(root);
+  auto options = [&root](const std::string& name, int k = 0, int n = 1) {
+    StudyOptions o;
+    o.out_dir = root + name;
+    o.shard_index = k;
+    o.shard_count = n;
+    return o;
+  };
+  const StudyResult whole = runStudy(study, options("whole"));
+  ASSERT_EQ(whole.trials_run, 8);
+  const std::vector<TrialRecord> expected = readTrialRecords(root + "whole");
+  const std::vector<Condition> conditions = expandConditions(study);
+  int run = 0;
+  for (int k = 0; k < 3; ++k) {
+    const StudyResult r = runStudy(study, options("shard" + std::to_string(k), k, 3));
+    EXPECT_FALSE(r.interrupted);
+    EXPECT_EQ(r.summary.shard, std::to_string(k) + "/3");
+    EXPECT_FALSE(r.summary.complete);
+    run += r.trials_run;
+    for (const TrialRecord& t : readTrialRecords(root + "shard" + std::to_string(k))) {
+      const int condition = t.condition_id == conditions[0].id ? 0 : 1;
+      EXPECT_EQ((condition * 4 + t.trial_index) % 3, k) << t.condition_id << " " << t.trial_index;  // numbered across the study
+    }
+  }
+  EXPECT_EQ(run, 8);
+  // A shard's folder continues only as that shard.
+  StudyOptions wrong = options("shard0", 1, 3);
+  wrong.resume = true;
+  try {
+    runStudy(study, wrong);
+    ADD_FAILURE() << "resumed shard 0 as shard 1";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("holds shard 0/3 of the study, not shard 1/3"), std::string::npos) << e.what();
+  }
+  // Two of the three shards merged: the third's trials are run here.
+  StudyOptions two = options("merged_two");
+  two.merge_from = {root + "shard0", root + "shard1"};
+  const StudyResult partial = runStudy(study, two);
+  EXPECT_EQ(partial.trials_merged + partial.trials_run, 8);
+  EXPECT_EQ(partial.trials_run, static_cast<int>(readTrialRecords(root + "shard2").size()));
+  EXPECT_TRUE(partial.summary.complete);
+  // All three: nothing runs, and every row is the unsharded run's.
+  StudyOptions all = options("merged_all");
+  all.merge_from = {root + "shard0", root + "shard1", root + "shard2", root + "shard1"};  // a folder twice: its rows agree
+  const StudyResult merged = runStudy(study, all);
+  EXPECT_EQ(merged.trials_run, 0);
+  EXPECT_EQ(merged.trials_merged, 8);
+  for (const char* folder : {"merged_two", "merged_all"}) {
+    const std::vector<TrialRecord> got = readTrialRecords(root + folder);
+    ASSERT_EQ(got.size(), expected.size()) << folder;
+    for (std::size_t i = 0; i < got.size(); ++i) {
+      EXPECT_EQ(got[i].condition_id, expected[i].condition_id);
+      EXPECT_EQ(got[i].trial_index, expected[i].trial_index);
+      EXPECT_EQ(got[i].outcome, expected[i].outcome);
+      EXPECT_EQ(got[i].final_state_hash, expected[i].final_state_hash) << folder << " row " << i;
+      EXPECT_EQ(got[i].state_hashes, expected[i].state_hashes);
+    }
+  }
+  EXPECT_EQ(merged.summary.conditions.size(), whole.summary.conditions.size());
+  for (std::size_t c = 0; c < merged.summary.conditions.size(); ++c)
+    EXPECT_EQ(merged.summary.conditions[c].successes, whole.summary.conditions[c].successes);
+  // Another study's folder (another seed) is refused, naming it; nothing is taken from it.
+  CompiledStudy reseeded = study;
+  reseeded.spec.seed = 12;
+  const StudyResult other = runStudy(reseeded, options("other_seed", 0, 3));
+  EXPECT_GT(other.trials_run, 0);
+  StudyOptions mixed = options("mixed");
+  mixed.merge_from = {root + "shard0", root + "other_seed"};
+  try {
+    runStudy(study, mixed);
+    ADD_FAILURE() << "merged another study's trials";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("other_seed"), std::string::npos) << what;
+    EXPECT_NE(what.find("cannot be merged: the folder holds a different study"), std::string::npos) << what;
+  }
+  EXPECT_TRUE(readTrialRecords(root + "mixed").empty());  // the transaction of the refused folder left nothing
+  // A shard takes no other folders' trials; a shard that does not exist is refused.
+  StudyOptions shard_merging = options("shard_merging", 0, 2);
+  shard_merging.merge_from = {root + "shard0"};
+  EXPECT_THROW(runStudy(study, shard_merging), InputError);
+  EXPECT_THROW(runStudy(study, options("no_such_shard", 3, 3)), InputError);
+}
+
 }  // namespace
 }  // namespace grasplab
 

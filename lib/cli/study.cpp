@@ -35,7 +35,25 @@ struct StudyCommand {
   long long seed = -1;
   bool resume = false;
   std::string trace = "0";
+  std::string shard;               // "K/N"
+  std::vector<std::string> merge;  // folders whose trials to take
 };
+
+// "K/N" -> (K, N) with 0 <= K < N; InputError naming --shard otherwise.
+std::pair<int, int> parseShard(const std::string& text) {
+  const std::size_t slash = text.find('/');
+  try {
+    if (slash == std::string::npos) throw std::invalid_argument("");
+    std::size_t used_k = 0, used_n = 0;
+    const int k = std::stoi(text.substr(0, slash), &used_k);
+    const int n = std::stoi(text.substr(slash + 1), &used_n);
+    if (used_k != slash || used_n != text.size() - slash - 1 || n < 1 || k < 0 || k >= n) throw std::invalid_argument("");
+    return {k, n};
+  } catch (const std::exception&) {
+    throw InputError(SourceLocation{"--shard", 0, 0, ""},
+                     "must be K/N with 0 <= K < N, the shard this run takes of N (a batch array's task index and size); got '" + text + "'");
+  }
+}
 
 ExperimentSpec loadSpec(const StudyCommand& cmd, const CommonOptions& common) {
   ExperimentSpec spec = loadExperimentFile(cmd.file);
@@ -86,8 +104,16 @@ Action addRun(CLI::App& app, const CommonOptions& common) {
   app.add_option("--seed", cmd->seed, "study seed (overrides the descriptor)")->check(CLI::NonNegativeNumber);
   app.add_flag("--resume", cmd->resume, "run only the trials missing from --out");
   app.add_option("--trace", cmd->trace, "write control-rate traces of the first N trials of each condition (N or 'all')");
+  app.add_option("--shard", cmd->shard,
+                 "K/N: run only the study's trials numbered K, K+N, K+2N, ... (one task of a batch array; default --out "
+                 "results/<study>.shard-K-of-N/); the shards' folders merge with --merge");
+  app.add_option("--merge", cmd->merge, "take the finished trials of these folders of the same study (shards, killed runs) into --out first, then run what none holds")
+      ->expected(1, -1);
   return [cmd, &common]() {
     const ExperimentSpec spec = loadSpec(*cmd, common);
+    const std::pair<int, int> shard = cmd->shard.empty() ? std::make_pair(0, 1) : parseShard(cmd->shard);
+    if (shard.second > 1 && !cmd->merge.empty())
+      throw InputError(SourceLocation{"--merge", 0, 0, ""}, "cannot be given with --shard: merge the shards into a folder of the whole study");
     int trace = 0;
     if (cmd->trace == "all") {
       trace = -1;
@@ -106,6 +132,11 @@ Action addRun(CLI::App& app, const CommonOptions& common) {
 
     StudyOptions options;
     options.out_dir = cmd->out;
+    options.shard_index = shard.first;
+    options.shard_count = shard.second;
+    options.merge_from = cmd->merge;
+    if (options.out_dir.empty() && shard.second > 1)
+      options.out_dir = "results/" + spec.name + ".shard-" + std::to_string(shard.first) + "-of-" + std::to_string(shard.second);
     options.jobs = cmd->jobs;
     options.resume = cmd->resume;
     options.trace_trials = trace;
@@ -139,8 +170,11 @@ Action addRun(CLI::App& app, const CommonOptions& common) {
       return 3;
     }
     if (terminal) std::cerr << "\n";
-    std::cout << "study '" << r.summary.study << "' -> " << r.out_dir << " (" << r.trials_run << " trials run";
+    std::cout << "study '" << r.summary.study << "'";
+    if (!r.summary.shard.empty()) std::cout << " shard " << r.summary.shard;
+    std::cout << " -> " << r.out_dir << " (" << r.trials_run << " trials run";
     if (r.trials_resumed) std::cout << ", " << r.trials_resumed << " from an earlier run";
+    if (r.trials_merged) std::cout << ", " << r.trials_merged << " merged";
     std::cout << ")\n\n" << summaryTable(r.summary);
     std::set<std::string> methods;
     for (const ConditionSummary& c : r.summary.conditions) methods.insert(c.condition.factors.back().second);
@@ -148,7 +182,7 @@ Action addRun(CLI::App& app, const CommonOptions& common) {
                                       << comparisonTable(compareMethods(r.summary.conditions));
     if (r.interrupted) {
       std::cerr << "grasplab run: interrupted; finished trials are saved. Continue with: grasplab run " << cmd->file
-                << " --out " << r.out_dir << " --resume\n";
+                << " --out " << r.out_dir << (cmd->shard.empty() ? "" : " --shard " + cmd->shard) << " --resume\n";
       return 130;
     }
     return 0;

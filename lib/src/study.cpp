@@ -11,6 +11,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
@@ -239,6 +240,43 @@ std::string firstDifference(const std::string& was, const std::string& now) {
   }
 }
 
+// What makes two folders' trials trials of one study, as their study tables record it.
+struct StudyIdentity {
+  std::string configuration_sha256;  // the descriptor, seed and trial counts (configurationText)
+  std::string assets;                // assetFingerprint
+  std::string materials;             // MaterialTable::canonicalText
+  std::string plugins;               // pluginVersions
+  std::string shard = "1/1";         // "K/N"
+};
+
+// How a folder's study table differs from `now` ("" when it does not), worded to follow "the
+// folder ...". Keys a folder was written without (older GraspLab versions) are not compared; a
+// folder without a shard key is a whole study.
+std::string identityMismatch(const std::map<std::string, std::string>& meta, const StudyIdentity& now, bool compare_shard) {
+  auto value = [&meta](const char* key) -> const std::string* {
+    auto it = meta.find(key);
+    return it == meta.end() ? nullptr : &it->second;
+  };
+  if (const std::string* v = value("configuration_sha256"); v && *v != now.configuration_sha256)
+    return "holds a different study (descriptor, seed or trial counts changed)";
+  if (const std::string* v = value("asset_files"); v && *v != now.assets)
+    return "holds trials run before the study's asset files changed (results.sqlite's study table lists them with their sha256)";
+  const std::pair<const char*, const std::string*> simulated[] = {
+      {"contact_materials", &now.materials}, {"plugin_versions", &now.plugins}, {"grasplab_version", nullptr}};
+  const std::string version = kVersion;
+  for (const auto& [key, expected] : simulated)
+    if (const std::string* v = value(key); v && *v != (expected ? *expected : version))
+      return std::string("holds trials run before the study's ") + key + " changed (" + firstDifference(*v, expected ? *expected : version) + ")";
+  if (compare_shard) {
+    const std::string* v = value("shard");
+    const std::string was = v ? *v : "1/1";
+    if (was != now.shard)
+      return (was == "1/1" ? std::string("holds the whole study") : "holds shard " + was + " of the study") + ", not " +
+             (now.shard == "1/1" ? std::string("the whole study") : "shard " + now.shard);
+  }
+  return "";
+}
+
 // The descriptor identity: its text, plus what the command line changed.
 std::string configurationText(const CompiledStudy& study, const std::vector<Condition>& conditions) {
   std::ostringstream s;
@@ -390,6 +428,7 @@ std::string summaryJson(const StudySummary& summary) {
   j["seed"] = summary.seed;
   j["descriptor_sha256"] = summary.descriptor_sha256;
   j["complete"] = summary.complete;
+  if (!summary.shard.empty()) j["shard"] = summary.shard;
   j["grasplab_version"] = kVersion;
   j["conditions"] = json::array();
   for (const ConditionSummary& c : summary.conditions) {
@@ -486,8 +525,17 @@ StudyResult runStudy(const CompiledStudy& study, const StudyOptions& options) {
   const std::string config = configurationText(study, conditions);
   const std::string config_sha = sha256Hex(config);
   const std::string assets = assetFingerprint(study);
-  const std::string materials = study.materials.canonicalText();
-  const std::string plugins = pluginVersions(study);
+  if (options.shard_count < 1 || options.shard_index < 0 || options.shard_index >= options.shard_count)
+    throw InputError(SourceLocation{dir, 0, 0, "shard"}, "shard " + std::to_string(options.shard_index) + " of " +
+                                                             std::to_string(options.shard_count) + " does not exist (0 <= K < N)");
+  if (options.shard_count > 1 && !options.merge_from.empty())
+    throw InputError(SourceLocation{dir, 0, 0, "shard"}, "a shard's folder takes no other folders' trials; merge the shards into a folder of the whole study");
+  StudyIdentity identity;
+  identity.configuration_sha256 = config_sha;
+  identity.assets = assets;
+  identity.materials = study.materials.canonicalText();
+  identity.plugins = pluginVersions(study);
+  identity.shard = std::to_string(options.shard_index) + "/" + std::to_string(options.shard_count);
 
   const std::string db_path = dir + "/results.sqlite";
   const bool existed = fs::exists(db_path);
@@ -502,25 +550,27 @@ StudyResult runStudy(const CompiledStudy& study, const StudyOptions& options) {
       throw InputError(SourceLocation{dir, 0, 0, ""},
                        "the output folder already holds results (" + std::to_string(previous.size()) +
                            " trials); pass --resume to finish that study, or choose another --out");
-    if (meta.count("configuration_sha256") && meta["configuration_sha256"] != config_sha)
+    const std::string mismatch = identityMismatch(meta, identity, true);
+    if (!mismatch.empty())
       throw InputError(SourceLocation{dir, 0, 0, ""},
-                       "the output folder holds a different study (descriptor, seed or trial counts changed); "
-                       "--resume continues only the same study; choose another --out");
-    if (meta.count("asset_files") && meta["asset_files"] != assets)
-      throw InputError(SourceLocation{dir, 0, 0, ""},
-                       "the study's asset files changed since its trials were run (results.sqlite's study table lists "
-                       "them with their sha256); --resume continues only the same study; choose another --out");
-    // Folders written before a key was recorded resume without its check.
-    const std::pair<const char*, std::string> simulated[] = {
-        {"contact_materials", materials},
-        {"plugin_versions", plugins},
-        {"grasplab_version", kVersion},
-    };
-    for (const auto& [key, now] : simulated)
-      if (meta.count(key) && meta[key] != now)
-        throw InputError(SourceLocation{dir, 0, 0, ""},
-                         std::string("the study's ") + key + " changed since its trials were run (" +
-                             firstDifference(meta[key], now) + "); --resume continues only the same study; choose another --out");
+                       "the output folder " + mismatch + "; --resume continues only the same study" +
+                           (identity.shard == "1/1" ? "" : " and shard") + "; choose another --out");
+  }
+  // Every folder is checked before any is taken, and all are taken in one transaction: a refused
+  // merge leaves the output folder as it was.
+  std::vector<std::unique_ptr<Database>> sources;
+  for (const std::string& source : options.merge_from) {
+    const std::string source_db = source + "/results.sqlite";
+    std::error_code same_ec;
+    if (fs::exists(source) && fs::equivalent(source, dir, same_ec))
+      throw InputError(SourceLocation{source, 0, 0, ""}, "is the output folder itself");
+    if (!fs::exists(source_db)) throw InputError(SourceLocation{source_db, 0, 0, ""}, "no results database here (a study's output folder has one)");
+    sources.push_back(std::make_unique<Database>(source_db));
+    const std::map<std::string, std::string> source_meta = readStudyTable(*sources.back());
+    if (!source_meta.count("configuration_sha256"))
+      throw InputError(SourceLocation{source_db, 0, 0, ""}, "holds no study (its study table is empty)");
+    const std::string mismatch = identityMismatch(source_meta, identity, false);
+    if (!mismatch.empty()) throw InputError(SourceLocation{source, 0, 0, ""}, "cannot be merged: the folder " + mismatch);
   }
   writeStudyTable(db, {{"study", study.spec.name},
                        {"seed", std::to_string(study.spec.seed)},
@@ -529,9 +579,51 @@ StudyResult runStudy(const CompiledStudy& study, const StudyOptions& options) {
                        {"descriptor_sha256", sha256Hex(study.spec.descriptor_text)},
                        {"configuration_sha256", config_sha},
                        {"asset_files", assets},
-                       {"contact_materials", materials},
+                       {"contact_materials", identity.materials},
                        {"grasplab_version", kVersion},
-                       {"plugin_versions", plugins}});
+                       {"plugin_versions", identity.plugins},
+                       {"shard", identity.shard}});
+
+  // Finished trials of the same study from other folders (shards, killed runs).
+  std::map<std::pair<std::string, int>, std::uint64_t> have;  // (condition, trial) -> final state hash
+  for (const TrialRecord& r : previous) have[{r.condition_id, r.trial_index}] = r.final_state_hash;
+  if (!sources.empty()) {
+    db.exec("BEGIN IMMEDIATE");
+    try {
+      for (std::size_t k = 0; k < sources.size(); ++k) {
+        const std::string& source = options.merge_from[k];
+        for (const TrialRecord& r : readRows(*sources[k])) {
+          auto [it, added] = have.emplace(std::make_pair(r.condition_id, r.trial_index), r.final_state_hash);
+          if (!added) {
+            if (it->second != r.final_state_hash)
+              throw InputError(SourceLocation{source, 0, 0, ""},
+                               "trial " + std::to_string(r.trial_index) + " of " + r.condition_id + " ended in state " + hex64(r.final_state_hash) +
+                                   " here and in " + hex64(it->second) + " in a folder taken before; the same trial of the same study must end the same");
+            continue;
+          }
+          insertTrial(db, r);
+          previous.push_back(r);
+          ++result.trials_merged;
+        }
+      }
+      db.exec("COMMIT");
+    } catch (...) {
+      db.exec("ROLLBACK");
+      throw;
+    }
+    // The merged trials' traces, where they were traced (names as traceFileName gives them).
+    for (const std::string& source : options.merge_from) {
+      const fs::path traces = fs::path(source) / "traces";
+      if (!fs::is_directory(traces)) continue;
+      for (const Condition& c : conditions)
+        for (int t = 0; t < c.trials; ++t) {
+          const fs::path file = traces / traceFileName(c, t);
+          if (!fs::exists(file)) continue;
+          fs::create_directories(dir + "/traces", ec);
+          fs::copy_file(file, fs::path(dir) / "traces" / file.filename(), fs::copy_options::skip_existing, ec);
+        }
+    }
+  }
 
   // The work: every (condition, trial) without a row.
   std::set<std::pair<std::string, int>> done;
@@ -542,8 +634,10 @@ StudyResult runStudy(const CompiledStudy& study, const StudyOptions& options) {
   };
   std::vector<Job> jobs;
   StudyProgress progress;
+  long long number = -1;  // the trial's number in the whole study, for the shard
   for (const Condition& c : conditions)
     for (int t = 0; t < c.trials; ++t) {
+      if (++number % options.shard_count != options.shard_index) continue;
       ++progress.total;
       if (done.count({c.id, t})) {
         ++progress.done;
@@ -554,7 +648,7 @@ StudyResult runStudy(const CompiledStudy& study, const StudyOptions& options) {
     }
   for (const TrialRecord& r : previous)
     if (r.outcome == "success") ++progress.successes;
-  result.trials_resumed = progress.resumed;
+  result.trials_resumed = progress.resumed - result.trials_merged;
   if (options.trace_trials != 0) fs::create_directories(dir + "/traces", ec);
 
   std::mutex mutex;
@@ -613,7 +707,8 @@ StudyResult runStudy(const CompiledStudy& study, const StudyOptions& options) {
 
   const std::vector<TrialRecord> records = readRows(db);
   result.summary = summarize(study, records);
-  result.interrupted = !result.summary.complete;
+  if (options.shard_count > 1) result.summary.shard = identity.shard;
+  result.interrupted = progress.done < progress.total;
   writeFileAtomically(dir + "/summary.json", summaryJson(result.summary));
   writeFileAtomically(dir + "/trials.csv", trialsCsv(study, records));
   return result;

@@ -42,6 +42,17 @@ struct StudyOptions {
   int trace_trials = 0;    // trace the first N trials of each condition; -1: every trial
   const std::atomic<bool>* stop = nullptr;  // when it becomes true no new trial starts
   std::function<void(const StudyProgress&)> progress;  // called after each trial, under a lock
+  // A batch-scheduler array's share of the study: of the study's trials, numbered 0, 1, ... in
+  // condition order and trial order within a condition, only those with number % shard_count ==
+  // shard_index. Seeds do not depend on it, so the shards together hold the trials of an
+  // unsharded run bit for bit. A folder keeps its shard; --resume continues only that one.
+  int shard_index = 0;
+  int shard_count = 1;
+  // Folders of the same study (shards, or runs killed part way) whose finished trials are taken
+  // into out_dir before anything runs; a folder of another study (descriptor, seed, trial counts,
+  // assets, materials or versions), or one whose trial differs from a row already taken, is
+  // refused. Whatever no folder holds is then run. Not with a shard.
+  std::vector<std::string> merge_from;
 };
 
 // One finished trial of a condition. Two trials with the same seed (two methods of one study, or
@@ -70,15 +81,17 @@ struct StudySummary {
   std::uint64_t seed = 0;
   std::string descriptor_sha256;
   bool complete = false;  // every trial of every condition has a row
+  std::string shard;      // "K/N" when the folder holds one shard of the study (StudyOptions), else "".
   std::vector<ConditionSummary> conditions;
 };
 
 struct StudyResult {
   StudySummary summary;
   std::string out_dir;
-  bool interrupted = false;
+  bool interrupted = false;  // stopped before every trial of the study (or of its shard) finished
   int trials_run = 0;      // in this run
   int trials_resumed = 0;  // found from an earlier run
+  int trials_merged = 0;   // taken from StudyOptions::merge_from
 };
 
 // The output folder is in use by another run (its lock is held).
