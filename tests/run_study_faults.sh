@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Faults of a study run: kill -9 in the middle, then --resume, must lose and double nothing and
 # end with the summary of an uninterrupted run; a second run on a folder in use must refuse
-# (exit 3) while the first holds it; reusing a folder without --resume is refused (exit 2).
+# (exit 3) while the first holds it; reusing a folder without --resume is refused (exit 2); two
+# shards merged give the uninterrupted summary.
 set -u
 grasplab=$1
 descriptor=$2
@@ -47,4 +48,16 @@ PY
 check "[ $? -eq 0 ]" "the database is intact and holds no duplicates"
 check "cmp -s '$tmp/reference/summary.json' '$tmp/killed/summary.json'" "the resumed summary equals the uninterrupted one"
 if [ $fail -ne 0 ]; then diff "$tmp/reference/summary.json" "$tmp/killed/summary.json" | head -20; fi
+
+# A batch array: two shards, merged, give the uninterrupted run's summary byte for byte.
+"$grasplab" run "$descriptor" --shard 0/2 --out "$tmp/shard0" >/dev/null 2>&1
+rc0=$?
+"$grasplab" run "$descriptor" --shard 1/2 --out "$tmp/shard1" >/dev/null 2>&1
+rc1=$?
+check "[ $rc0 -eq 0 ] && [ $rc1 -eq 0 ] && [ $(( $(rows "$tmp/shard0") + $(rows "$tmp/shard1") )) -eq $total ]" "two shards run the study's trials between them"
+"$grasplab" run "$descriptor" --out "$tmp/merged" --merge "$tmp/shard0" "$tmp/shard1" >"$tmp/merge.out" 2>&1
+check "[ $? -eq 0 ] && grep -q '(0 trials run, $total merged)' '$tmp/merge.out'" "the merge runs nothing and takes all $total"
+check "cmp -s '$tmp/reference/summary.json' '$tmp/merged/summary.json'" "the merged summary equals the uninterrupted one"
+"$grasplab" run "$descriptor" --shard 2/2 --out "$tmp/bad_shard" >/dev/null 2>"$tmp/shard.err"
+check "[ $? -eq 2 ] && grep -q -- '--shard: must be K/N' '$tmp/shard.err'" "a shard that does not exist is refused (exit 2)"
 exit $fail
