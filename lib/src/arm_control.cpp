@@ -51,6 +51,7 @@ btVector3 clampLength(const btVector3& v, double max) {
 struct OperationalSpaceController::Impl {
   HandArmRig rig;
   OscParams params;
+  double hold_gain_position = 0.0, hold_gain_orientation = 0.0;  // 1/s, setHoldGains
   btTransform world_T_base;
   std::vector<int> path;    // Bullet links from the base's child to the tip
   KDL::Chain chain;         // base principal frame -> ... -> tip -> control frame
@@ -93,6 +94,7 @@ OperationalSpaceController::OperationalSpaceController(const HandArmRig& rig, co
   Impl& s = *impl_;
   s.rig = rig;
   s.params = params;
+  s.hold_gain_position = s.hold_gain_orientation = params.pose_hold_gain_per_s;
   btMultiBody& mb = *rig.multibody;
   if (!mb.hasFixedBase()) throw std::invalid_argument("OperationalSpaceController: the arm needs a fixed base");
   s.world_T_base = mb.getBaseWorldTransform();
@@ -184,6 +186,11 @@ void OperationalSpaceController::setHandTwist(const Twist& twist, TwistFrame fra
   }
 }
 
+void OperationalSpaceController::setHoldGains(double position_per_s, double orientation_per_s) {
+  impl_->hold_gain_position = position_per_s >= 0 ? position_per_s : impl_->params.pose_hold_gain_per_s;
+  impl_->hold_gain_orientation = orientation_per_s >= 0 ? orientation_per_s : impl_->params.pose_hold_gain_per_s;
+}
+
 void OperationalSpaceController::setNullspaceVelocity(const std::vector<double>& qdot) {
   if (qdot.size() != impl_->extra_null.size()) throw std::invalid_argument("setNullspaceVelocity: one value per arm joint");
   impl_->extra_null = qdot;
@@ -229,8 +236,8 @@ const std::vector<double>& OperationalSpaceController::update(const std::vector<
     const double a = e_rot.length();
     s.reference.setBasis(btMatrix3x3(btQuaternion(e_rot / a, a)) * actual.getBasis());
   }
-  const btVector3 v_asked = s.command.linear + s.params.pose_hold_gain_per_s * e_pos;
-  const btVector3 om = s.command.angular + s.params.pose_hold_gain_per_s * e_rot;
+  const btVector3 v_asked = s.command.linear + s.hold_gain_position * e_pos;
+  const btVector3 om = s.command.angular + s.hold_gain_orientation * e_rot;
 
   Eigen::Matrix<double, 6, Eigen::Dynamic> J = j.data;
   // Held-load compensation: integrate the upward velocity the hand falls short of (one-sided).

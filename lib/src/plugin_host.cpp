@@ -260,7 +260,7 @@ PrimitiveStep PrimitiveInstance::update(const grasplab_sensor_frame& frame, doub
   for (int k = 0; k < 3; ++k) finite = finite && std::isfinite(c.twist_linear_mps[k]) && std::isfinite(c.twist_angular_radps[k]);
   for (int f = 0; f < GRASPLAB_FINGERS; ++f)
     finite = finite && std::isfinite(c.finger_target_rad[f]) && std::isfinite(c.finger_torque_limit_nm[f]);
-  finite = finite && std::isfinite(c.spread_target_rad);
+  finite = finite && std::isfinite(c.spread_target_rad) && std::isfinite(c.arm_hold_gain_per_s[0]) && std::isfinite(c.arm_hold_gain_per_s[1]);
   if (!finite) {
     step.code = GRASPLAB_PLUGIN_ERROR;
     step.reason = "command with a NaN or infinite value";

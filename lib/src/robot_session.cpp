@@ -230,6 +230,7 @@ void RobotSession::actuate(const grasplab_command& c) {
   if (c.flags & GRASPLAB_COMMAND_FINGER_TARGETS)
     for (int i = 0; i < fingers_->fingerCount() && i < GRASPLAB_FINGERS; ++i) fingers_->setTarget(i, c.finger_target_rad[i]);
   if (c.flags & GRASPLAB_COMMAND_SPREAD) fingers_->setSpreadTarget(c.spread_target_rad);
+  if (c.flags & GRASPLAB_COMMAND_ARM_HOLD) arm_->setHoldGains(c.arm_hold_gain_per_s[0], c.arm_hold_gain_per_s[1]);
   if (c.flags & GRASPLAB_COMMAND_FINGER_TORQUE)
     for (int i = 0; i < fingers_->fingerCount() && i < GRASPLAB_FINGERS; ++i)
       fingers_->setTorqueLimit(i, std::max(0.0, c.finger_torque_limit_nm[i]));
@@ -273,6 +274,7 @@ PrimitiveOutcome runPrimitive(RobotSession& session, PrimitiveInstance& primitiv
   const double dt = session.params().control_period_s;
   // Host services go only to plugins that declared them.
   const bool offer_services = (primitive.description().sensor_channels & GRASPLAB_SENSE_GRASP_PLANNER) != 0;
+  session.arm().setHoldGains(-1.0, -1.0);  // every primitive starts with the arm's configured gains
   grasplab_sensor_frame frame = session.sense(0.0);
   if (!offer_services) frame.services = nullptr;
   std::string error;

@@ -32,7 +32,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     using grasplab::plugin::real;
     grasplab::plugin::PrimitiveInfo i;
     i.name = "compliant_grasp";
-    i.version = "1.7.0";
+    i.version = "1.8.0";
     i.description = "Force-compliant pinch or envelop grasp from the support surface (Algorithm 2)";
     i.parameters = {
         grasplab::plugin::choice("mode", "pinch,envelop", 0, "pinch: stop at object contact; envelop: then close around it"),
@@ -69,6 +69,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
         real("envelop_torque_nm", 1.4, 0.05, 1.5, "N m", "envelop: inner-joint torque after the pinch"),
         real("envelop_push_n", 12.0, 0.0, 30.0, "N", "envelop: surface push while the object slips toward the palm"),
         real("timeout_s", 8.0, 0.1, 300.0, "s", "fails with timeout after this long"),
+        real("arm_position_hold_gain_per_s", 4.0, 0.0, 100.0, "1/s", "how stiffly the arm holds the hand on its path while this runs (1/s; the arm's own is 10): lower lets the contacts push the hand aside as the fingers land and close, as a backdrivable arm yields, instead of the fingers pushing the object away"),
     };
     for (auto& c : grasplab::plugin::complianceParameters()) i.parameters.push_back(c);
     i.sensor_channels = GRASPLAB_SENSE_WRIST_FT | GRASPLAB_SENSE_STRAIN | GRASPLAB_SENSE_JOINTS;
@@ -99,6 +100,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     envelop_torque_ = p.get("envelop_torque_nm");
     envelop_push_ = p.get("envelop_push_n");
     timeout_ = p.get("timeout_s");
+    hold_gain_ = p.get("arm_position_hold_gain_per_s");
   }
 
   void start(const grasplab::plugin::SensorFrame& frame) override {
@@ -119,6 +121,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
   }
 
   grasplab::plugin::Status update(const grasplab::plugin::SensorFrame& frame, double dt, grasplab::plugin::Command& command) override {
+    command.armHoldGains(enveloping_ ? -1.0 : hold_gain_, -1.0);  // the envelop pushes down: held as the arm holds
     if (!sent_torque_) {
       command.fingerTorqueLimits({closing_torque_, closing_torque_, closing_torque_});
       sent_torque_ = true;
@@ -268,7 +271,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
   double final_ = 2.3, step_ = 0.03, threshold_ = 400, attractive_ = 4;
   double grasp_torque_ = 0.7, closing_torque_ = 0.45, squeeze_ = 0.6, envelop_torque_ = 1.4, envelop_push_ = 12, timeout_ = 8;
   double envelop_start_ = 0, reference_delay_ = 0.15, squeeze_time_ = 0.3, squeeze_start_ = 0;
-  double contact_persist_ = 0.03, blocked_contact_ = 200.0, stuck_relief_ = 0.0;
+  double contact_persist_ = 0.03, blocked_contact_ = 200.0, stuck_relief_ = 0.0, hold_gain_ = 3.0;
   std::array<double, 3> past_threshold_since_{};  // s, when the strain last crossed the threshold; -1: not past it
   bool squeeze_together_ = false, squeezing_ = false;
   grasplab::plugin::ForceCompliance compliance_;

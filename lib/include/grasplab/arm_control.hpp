@@ -65,6 +65,10 @@ class OperationalSpaceController {
   void setHandTwist(const Twist& twist, TwistFrame frame);
   // Extra null-space joint velocity request (rad/s per arm joint) on top of grad H; optional.
   void setNullspaceVelocity(const std::vector<double>& qdot);
+  // The drift correction's gains (1/s): how fast the hand is pulled back to the integrated command
+  // in position and orientation (OscParams::pose_hold_gain_per_s for both until set; a negative
+  // value restores that). Lower lets contact forces push the hand off its path more.
+  void setHoldGains(double position_per_s, double orientation_per_s);
   // One control cycle of `dt_s` from measured q (rad) and qdot (rad/s): joint torques (N m),
   // clamped to the rig's limits.
   const std::vector<double>& update(const std::vector<double>& q, const std::vector<double>& qdot, double dt_s);

@@ -16,7 +16,7 @@
 extern "C" {
 #endif
 
-#define GRASPLAB_PLUGIN_ABI_VERSION 7u   /* 2: host services (the grasp planner) in the frame; 3: lift-capacity ranking; 4: finger motor positions; 5: status reasons of up to 255 characters; 6: the planner's pose-error robustness; 7: the sensor frame's origin in the palm frame */
+#define GRASPLAB_PLUGIN_ABI_VERSION 8u   /* 2: host services (the grasp planner) in the frame; 3: lift-capacity ranking; 4: finger motor positions; 5: status reasons of up to 255 characters; 6: the planner's pose-error robustness; 7: the sensor frame's origin in the palm frame; 8: the arm's hold gains as a command */
 #define GRASPLAB_FINGERS 3
 #define GRASPLAB_MAX_ARM_JOINTS 8
 #define GRASPLAB_MAX_METRICS 16
@@ -91,7 +91,8 @@ enum grasplab_command_channel {
   GRASPLAB_COMMAND_HAND_TWIST = 1u << 0,
   GRASPLAB_COMMAND_FINGER_TARGETS = 1u << 1,
   GRASPLAB_COMMAND_SPREAD = 1u << 2,
-  GRASPLAB_COMMAND_FINGER_TORQUE = 1u << 3
+  GRASPLAB_COMMAND_FINGER_TORQUE = 1u << 3,
+  GRASPLAB_COMMAND_ARM_HOLD = 1u << 4           /* how stiffly the arm holds the hand on its path */
 };
 
 typedef struct grasplab_sensor_frame {
@@ -140,6 +141,10 @@ typedef struct grasplab_command {
   double finger_target_rad[GRASPLAB_FINGERS];   /* motor targets, inner-joint units (finger_motor_rad) */
   double spread_target_rad;
   double finger_torque_limit_nm[GRASPLAB_FINGERS];
+  /* The arm's pull back toward the path the hand twists integrate to (1/s): position, orientation.
+   * Lower is more compliant: contact forces push the hand off its path more. Negative: the arm's
+   * configured gain. Every primitive starts with the configured gains. */
+  double arm_hold_gain_per_s[2];
 } grasplab_command;
 
 typedef enum grasplab_status_code {

@@ -110,6 +110,13 @@ class Command {
     raw_.flags |= GRASPLAB_COMMAND_SPREAD;
     raw_.spread_target_rad = rad;
   }
+  // How stiffly the arm holds the hand on its commanded path (1/s; negative: the arm's configured
+  // gain); this primitive's alone: the next starts with the configured gains.
+  void armHoldGains(double position_per_s, double orientation_per_s) {
+    raw_.flags |= GRASPLAB_COMMAND_ARM_HOLD;
+    raw_.arm_hold_gain_per_s[0] = position_per_s;
+    raw_.arm_hold_gain_per_s[1] = orientation_per_s;
+  }
   void fingerTorqueLimits(const std::array<double, GRASPLAB_FINGERS>& nm) {
     raw_.flags |= GRASPLAB_COMMAND_FINGER_TORQUE;
     for (int f = 0; f < GRASPLAB_FINGERS; ++f) raw_.finger_torque_limit_nm[f] = nm[static_cast<std::size_t>(f)];
