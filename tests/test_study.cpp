@@ -317,6 +317,17 @@ steps = [{ plugin = "compliant_landing" }]
 steps = [{ plugin = "compliant_landing", parameters = { angular_speed_radps = 0.5 } }]
 )toml";
 
+// The message of the InputError runStudy(study, options) throws; a test failure if it throws none.
+std::string refusal(const CompiledStudy& study, const StudyOptions& options) {
+  try {
+    runStudy(study, options);
+  } catch (const InputError& e) {
+    return e.what();
+  }
+  ADD_FAILURE() << "runStudy accepted " << options.out_dir;
+  return "";
+}
+
 CompiledStudy compiled(const std::string& text) {
   ExperimentSpec spec = parseExperiment(text, "inline.toml");
   spec.asset_directory = test::assetPath("");
@@ -436,25 +447,16 @@ steps = [{ plugin = "compliant_landing", role = "landing" }]
   auto pen = std::make_shared<RobotModel>(*study.objects.front());
   pen->source_file = test::assetPath("objects/marker.urdf");
   edited.objects.front() = pen;
-  try {
-    runStudy(edited, o);
-    ADD_FAILURE() << "resumed over changed assets";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("asset files changed"), std::string::npos) << e.what();
-  }
+  const std::string assets = refusal(edited, o);
+  EXPECT_NE(assets.find("asset files changed"), std::string::npos) << assets;
   // The same descriptor and assets under other contact materials (an edited materials.toml).
   CompiledStudy rubbed = study;
   ContactCoefficients slippery = study.materials.material("default");
   slippery.lateral_friction *= 0.5;
   rubbed.materials.setMaterial("default", slippery);
-  try {
-    runStudy(rubbed, o);
-    ADD_FAILURE() << "resumed under changed contact materials";
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("contact_materials changed"), std::string::npos) << what;
-    EXPECT_NE(what.find("material default"), std::string::npos) << what;  // names the line that differs
-  }
+  const std::string materials = refusal(rubbed, o);
+  EXPECT_NE(materials.find("contact_materials changed"), std::string::npos) << materials;
+  EXPECT_NE(materials.find("material default"), std::string::npos) << materials;  // names the line that differs
   EXPECT_EQ(runStudy(study, o).trials_resumed, 1);  // the unchanged study still resumes
 }
 
@@ -506,12 +508,8 @@ steps = [{ plugin = "compliant_landing", role = "landing" }]
   // A shard's folder continues only as that shard.
   StudyOptions wrong = options("shard0", 1, 3);
   wrong.resume = true;
-  try {
-    runStudy(study, wrong);
-    ADD_FAILURE() << "resumed shard 0 as shard 1";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("holds shard 0/3 of the study, not shard 1/3"), std::string::npos) << e.what();
-  }
+  const std::string shard = refusal(study, wrong);
+  EXPECT_NE(shard.find("holds shard 0/3 of the study, not shard 1/3"), std::string::npos) << shard;
   // Two of the three shards merged: the third's trials are run here.
   StudyOptions two = options("merged_two");
   two.merge_from = {root + "shard0", root + "shard1"};
@@ -546,14 +544,9 @@ steps = [{ plugin = "compliant_landing", role = "landing" }]
   EXPECT_GT(other.trials_run, 0);
   StudyOptions mixed = options("mixed");
   mixed.merge_from = {root + "shard0", root + "other_seed"};
-  try {
-    runStudy(study, mixed);
-    ADD_FAILURE() << "merged another study's trials";
-  } catch (const InputError& e) {
-    const std::string what = e.what();
-    EXPECT_NE(what.find("other_seed"), std::string::npos) << what;
-    EXPECT_NE(what.find("cannot be merged: the folder holds a different study"), std::string::npos) << what;
-  }
+  const std::string other_study = refusal(study, mixed);
+  EXPECT_NE(other_study.find("other_seed"), std::string::npos) << other_study;
+  EXPECT_NE(other_study.find("cannot be merged: the folder holds a different study"), std::string::npos) << other_study;
   EXPECT_TRUE(readTrialRecords(root + "mixed").empty());  // the transaction of the refused folder left nothing
   // A shard takes no other folders' trials; a shard that does not exist is refused.
   StudyOptions shard_merging = options("shard_merging", 0, 2);
