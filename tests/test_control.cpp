@@ -389,6 +389,35 @@ double riseSpeedUnderLoad(const OscParams& params, const btVector3& load, double
   return (z_end - z_half) / (seconds - (cycles / 2) * kControlDt);
 }
 
+// How far a steady sideways push (N, world, at the tip link) moves the held hand after 3 s, with
+// the drift correction's position gain set to `position_gain` (negative: the configured one).
+double sidewaysGiveUnderPush(double position_gain) {
+  ArmScene s = armScene(false, OscParams{});
+  s.osc->setHoldGains(position_gain, -1.0);
+  const btVector3 start = s.osc->controlFramePose(s.encoders->positions()).getOrigin();
+  const int steps_per_cycle = static_cast<int>(std::lround(kControlDt / s.world->settings().time_step_s));
+  for (int c = 0; c < static_cast<int>(std::lround(3.0 / kControlDt)); ++c) {
+    s.osc->update(s.encoders->positions(), s.encoders->velocities(), kControlDt);
+    s.fingers->update(kControlDt);
+    for (int k = 0; k < steps_per_cycle; ++k) {
+      s.rig.multibody->addLinkForce(s.rig.tip_link, btVector3(0, 4.0, 0));
+      s.osc->applyTorques();
+      s.world->step();
+    }
+  }
+  return (s.osc->controlFramePose(s.encoders->positions()).getOrigin() - start).y();
+}
+
+// compliant_grasp's yielding arm (ABI 8's armHoldGains): a lower position gain lets the same push
+// move the hand further; a negative one is the configured gain.
+TEST(OperationalSpace, ALowerHoldGainLetsAPushMoveTheHandFurther) {
+  const double configured = sidewaysGiveUnderPush(-1.0), stiff = sidewaysGiveUnderPush(OscParams{}.pose_hold_gain_per_s);
+  const double soft = sidewaysGiveUnderPush(4.0);
+  EXPECT_EQ(configured, stiff);
+  EXPECT_GT(configured, 0.0);
+  EXPECT_GT(soft, 1.5 * stiff) << "soft " << soft * 1e3 << " mm, stiff " << stiff * 1e3 << " mm";
+}
+
 TEST(OperationalSpace, AHeldLoadTheModelDoesNotKnowIsStillLiftedAtTheCommandedSpeed) {
   // 16 N: the 1.65 kg shovel. Without the held-load compensation the velocity loop alone falls
   // short by load / (operational inertia x gain); with it the hand rises as asked.
