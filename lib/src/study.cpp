@@ -246,6 +246,7 @@ struct StudyIdentity {
   std::string assets;                // assetFingerprint
   std::string materials;             // MaterialTable::canonicalText
   std::string plugins;               // pluginVersions
+  std::string version = kVersion;    // GraspLab's
   std::string shard = "1/1";         // "K/N"
 };
 
@@ -262,11 +263,10 @@ std::string identityMismatch(const std::map<std::string, std::string>& meta, con
   if (const std::string* v = value("asset_files"); v && *v != now.assets)
     return "holds trials run before the study's asset files changed (results.sqlite's study table lists them with their sha256)";
   const std::pair<const char*, const std::string*> simulated[] = {
-      {"contact_materials", &now.materials}, {"plugin_versions", &now.plugins}, {"grasplab_version", nullptr}};
-  const std::string version = kVersion;
+      {"contact_materials", &now.materials}, {"plugin_versions", &now.plugins}, {"grasplab_version", &now.version}};
   for (const auto& [key, expected] : simulated)
-    if (const std::string* v = value(key); v && *v != (expected ? *expected : version))
-      return std::string("holds trials run before the study's ") + key + " changed (" + firstDifference(*v, expected ? *expected : version) + ")";
+    if (const std::string* v = value(key); v && *v != *expected)
+      return std::string("holds trials run before the study's ") + key + " changed (" + firstDifference(*v, *expected) + ")";
   if (compare_shard) {
     const std::string* v = value("shard");
     const std::string was = v ? *v : "1/1";
@@ -611,17 +611,13 @@ StudyResult runStudy(const CompiledStudy& study, const StudyOptions& options) {
       db.exec("ROLLBACK");
       throw;
     }
-    // The merged trials' traces, where they were traced (names as traceFileName gives them).
+    // The folders' traces (one file per traced trial), those the output folder lacks.
     for (const std::string& source : options.merge_from) {
       const fs::path traces = fs::path(source) / "traces";
       if (!fs::is_directory(traces)) continue;
-      for (const Condition& c : conditions)
-        for (int t = 0; t < c.trials; ++t) {
-          const fs::path file = traces / traceFileName(c, t);
-          if (!fs::exists(file)) continue;
-          fs::create_directories(dir + "/traces", ec);
-          fs::copy_file(file, fs::path(dir) / "traces" / file.filename(), fs::copy_options::skip_existing, ec);
-        }
+      fs::create_directories(dir + "/traces", ec);
+      for (const fs::directory_entry& file : fs::directory_iterator(traces, ec))
+        fs::copy_file(file.path(), fs::path(dir) / "traces" / file.path().filename(), fs::copy_options::skip_existing, ec);
     }
   }
 
