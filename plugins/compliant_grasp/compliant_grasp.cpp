@@ -12,7 +12,7 @@
 // contact_persist_s (contact_direction = either; `closing` counts only the object resisting the
 // closing tip), where it is blocked with its strain past blocked_contact_counts, or where it is
 // blocked at all (stop_when_blocked), and keeps squeezing with the grasp torque; the finger whose
-// touch completes the pinch holds where it touched, or presses or squeezes (last_finger).
+// touch completes the pinch holds at its last waypoint, or presses or squeezes (last_finger).
 // Envelop: after the pinch the fingers get more torque while the hand pushes down, so the object
 // slips toward the palm, and they close fully.
 #include <grasplab/compliance.hpp>
@@ -65,7 +65,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
         real("squeeze_rad", 0.6, 0.0, 1.0, "rad", "a stopped finger's target lies this far past its contact (inner-joint units of the motor; after the TorqueSwitch breaks away on the object the outer link closes a third of it), so it keeps pressing"),
         real("squeeze_time_s", 0.3, 0.0, 5.0, "s", "squeeze_together: squeeze this long before the grasp counts as done"),
         grasplab::plugin::choice("last_finger", "hold,press,squeeze", 0,
-                                 "pinch: the finger whose touch completes the pinch holds where it touched (hold), keeps closing at the closing torque (press), or squeezes like the others (squeeze)"),
+                                 "pinch: the finger whose touch completes the pinch holds at its last waypoint at the closing torque (hold: where it touched, or more than blocked_lag_rad ahead if it stopped for lagging), keeps a target squeeze_rad past its contact at the closing torque (press), or squeezes like the others (squeeze)"),
         real("envelop_torque_nm", 1.4, 0.05, 1.5, "N m", "envelop: inner-joint torque after the pinch"),
         real("envelop_push_n", 12.0, 0.0, 30.0, "N", "envelop: surface push while the object slips toward the palm"),
         real("timeout_s", 8.0, 0.1, 300.0, "s", "fails with timeout after this long"),
@@ -218,7 +218,8 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     bool done = enveloping_ ? frame.time() - envelop_start_ > 0.4 && settled(frame) : (envelop_ ? all_there && all_final : pinch_done);
     if (done) {
       if (!enveloping_ && !squeeze_together_) {
-        // The finger whose touch completes the pinch holds where it touched, at the closing
+        // The finger whose touch completes the pinch holds at its last waypoint (where it touched;
+        // a finger stopped for lagging: its waypoint, more than blocked_lag_rad ahead), at the closing
         // torque, below the TorqueSwitch breakaway: the others squeeze, it does not. Squeezing it
         // too (measured 2026-12-16, README) lifted more (Table I: 3 instead of 12 `missed`) but
         // released worse (`release_failed` 31 against 28, `finger_overload` 7 against 2; the
