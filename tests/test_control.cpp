@@ -44,6 +44,7 @@ struct ArmScene {
   std::unique_ptr<FingerController> fingers;
   std::unique_ptr<JointEncoders> encoders;
   WristForceTorqueSensor* ft = nullptr;  // updated after every physics step when set
+  btVector3 tip_load{0, 0, 0};            // N, world: pulls at the arm's tip link in every physics step
 
   // Runs `seconds` of control at 500 Hz over 1 kHz physics; `each` is called every control cycle.
   template <typename F>
@@ -55,6 +56,7 @@ struct ArmScene {
       if (fingers) fingers->update(kControlDt);
       each(c);
       for (int s = 0; s < steps_per_cycle; ++s) {
+        if (!tip_load.isZero()) rig.multibody->addLinkForce(rig.tip_link, tip_load);
         osc->applyTorques();
         world->step();
         if (ft) ft->afterStep(world->settings().time_step_s);
@@ -371,19 +373,12 @@ TEST(OperationalSpace, GravityCompensationWithZeroCommandHoldsTheHand) {
 double riseSpeedUnderLoad(const OscParams& params, const btVector3& load, double speed, double seconds, double* u = nullptr) {
   ArmScene s = armScene(false, params);
   s.osc->setHandTwist(Twist{btVector3(0, 0, speed), btVector3(0, 0, 0)}, TwistFrame::World);
+  s.tip_load = load;
   const int cycles = static_cast<int>(std::lround(seconds / kControlDt));
-  const int steps_per_cycle = static_cast<int>(std::lround(kControlDt / s.world->settings().time_step_s));
   double z_half = 0.0;
-  for (int c = 0; c < cycles; ++c) {
+  s.run(seconds, [&](int c) {
     if (c == cycles / 2) z_half = s.osc->controlFramePose(s.encoders->positions()).getOrigin().z();
-    s.osc->update(s.encoders->positions(), s.encoders->velocities(), kControlDt);
-    s.fingers->update(kControlDt);
-    for (int k = 0; k < steps_per_cycle; ++k) {
-      s.rig.multibody->addLinkForce(s.rig.tip_link, load);
-      s.osc->applyTorques();
-      s.world->step();
-    }
-  }
+  });
   if (u) *u = s.osc->heldLoadVelocity();
   const double z_end = s.osc->controlFramePose(s.encoders->positions()).getOrigin().z();
   return (z_end - z_half) / (seconds - (cycles / 2) * kControlDt);
@@ -394,17 +389,9 @@ double riseSpeedUnderLoad(const OscParams& params, const btVector3& load, double
 double sidewaysGiveUnderPush(double position_gain) {
   ArmScene s = armScene(false, OscParams{});
   s.osc->setHoldGains(position_gain, -1.0);
+  s.tip_load = btVector3(0, 4.0, 0);
   const btVector3 start = s.osc->controlFramePose(s.encoders->positions()).getOrigin();
-  const int steps_per_cycle = static_cast<int>(std::lround(kControlDt / s.world->settings().time_step_s));
-  for (int c = 0; c < static_cast<int>(std::lround(3.0 / kControlDt)); ++c) {
-    s.osc->update(s.encoders->positions(), s.encoders->velocities(), kControlDt);
-    s.fingers->update(kControlDt);
-    for (int k = 0; k < steps_per_cycle; ++k) {
-      s.rig.multibody->addLinkForce(s.rig.tip_link, btVector3(0, 4.0, 0));
-      s.osc->applyTorques();
-      s.world->step();
-    }
-  }
+  s.run(3.0);
   return (s.osc->controlFramePose(s.encoders->positions()).getOrigin() - start).y();
 }
 

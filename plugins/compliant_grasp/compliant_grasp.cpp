@@ -272,7 +272,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
   double final_ = 2.3, step_ = 0.03, threshold_ = 400, attractive_ = 4;
   double grasp_torque_ = 0.7, closing_torque_ = 0.45, squeeze_ = 0.6, envelop_torque_ = 1.4, envelop_push_ = 12, timeout_ = 8;
   double envelop_start_ = 0, reference_delay_ = 0.15, squeeze_time_ = 0.3, squeeze_start_ = 0;
-  double contact_persist_ = 0.03, blocked_contact_ = 200.0, stuck_relief_ = 0.0, hold_gain_ = 3.0;
+  double contact_persist_ = 0.03, blocked_contact_ = 200.0, stuck_relief_ = 0.0, hold_gain_ = 4.0;
   std::array<double, 3> past_threshold_since_{};  // s, when the strain last crossed the threshold; -1: not past it
   bool squeeze_together_ = false, squeezing_ = false;
   grasplab::plugin::ForceCompliance compliance_;
