@@ -29,6 +29,11 @@ bench_study="$(cd "$(dirname "$0")" && pwd)/data/studies/kill_resume.toml"
 check bench-json sh -c "'$grasplab' bench --json --assets '$assets' --descriptor '$bench_study' --study-trials 1 | /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); keys=(\"raw_bullet_steps_per_s\",\"grasplab_steps_per_s\",\"trial_rtf\",\"trials_per_min_j1\",\"trials_per_min_j2\",\"parallel_efficiency\",\"world_peak_rss_mb\",\"study_startup_s\"); assert all(d[k] > 0 for k in keys), d; assert d[\"overhead_ratio\"] > -1; assert d[\"phase_rtf\"][\"compliant_landing\"] > 0; assert all(t[\"steps\"][0][\"step\"] == \"compliant_landing\" for t in d[\"trials\"])'"
 # A relative --assets is relative to the working directory, not to the descriptor's folder.
 check assets-relative-to-cwd sh -c "cd '$assets/..' && '$grasplab' validate --assets '$(basename "$assets")' '$bench_study'"
+# A bad whole-number option is refused with exit 2 and a message naming the rule (not a range up
+# to the largest double).
+check trial-negative-index sh -c "'$grasplab' trial --assets '$assets' '$bench_study' --condition 0 --trial -1 2>&1; [ \$? -eq 2 ]"
+check trial-negative-index-message sh -c "'$grasplab' trial --assets '$assets' '$bench_study' --condition 0 --trial -1 2>&1 | grep -q -- '--trial: must be a whole number >= 0, got -1'"
+check seed-not-a-number sh -c "'$grasplab' run --assets '$assets' '$bench_study' --seed 3x 2>&1 | grep -q -- \"--seed: '3x' is not a whole number\""
 rm -f /tmp/grasplab_cli_smoke.$$
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]

@@ -19,6 +19,25 @@
 namespace grasplab::cli {
 namespace {
 
+// A check for integer options that names the rule ("a whole number >= 0") instead of
+// CLI::NonNegativeNumber's range up to the largest double.
+CLI::Validator wholeNumberAtLeastZero() {
+  return CLI::Validator(
+      [](const std::string& text) -> std::string {
+        long long value = 0;
+        std::size_t used = 0;
+        try {
+          value = std::stoll(text, &used);
+        } catch (const std::exception&) {
+          return "'" + text + "' is not a whole number (or is too large)";
+        }
+        if (used != text.size()) return "'" + text + "' is not a whole number";
+        if (value < 0) return "must be a whole number >= 0, got " + text;
+        return std::string();
+      },
+      "INT>=0");
+}
+
 // Set by SIGINT/SIGTERM; the first signal lets running trials finish, a second one kills.
 std::atomic<bool> g_stop_requested{false};
 
@@ -101,7 +120,7 @@ Action addRun(CLI::App& app, const CommonOptions& common) {
   app.add_option("--out", cmd->out, "output folder (default: results/<study>/)");
   app.add_option("-j,--jobs", cmd->jobs, "worker threads")->check(CLI::Range(1, 1024));
   app.add_option("--trials", cmd->trials, "trials per condition (overrides the descriptor)")->check(CLI::Range(1, 1000000));
-  app.add_option("--seed", cmd->seed, "study seed (overrides the descriptor)")->check(CLI::NonNegativeNumber);
+  app.add_option("--seed", cmd->seed, "study seed (overrides the descriptor)")->check(wholeNumberAtLeastZero());
   app.add_flag("--resume", cmd->resume, "run only the trials missing from --out");
   app.add_option("--trace", cmd->trace, "write control-rate traces of the first N trials of each condition (N or 'all')");
   app.add_option("--shard", cmd->shard,
@@ -196,9 +215,9 @@ Action addTrial(CLI::App& app, const CommonOptions& common) {
   auto trace = std::make_shared<std::string>();
   app.add_option("file", cmd->file, "experiment descriptor (TOML)")->required();
   app.add_option("--condition", *condition, "condition id (as in trials.csv) or index (0-based)")->required();
-  app.add_option("--trial", *trial, "trial index within the condition")->check(CLI::NonNegativeNumber);
+  app.add_option("--trial", *trial, "trial index within the condition")->check(wholeNumberAtLeastZero());
   app.add_option("--trace", *trace, "write the trial's control-rate trace to this CSV file");
-  app.add_option("--seed", cmd->seed, "study seed (overrides the descriptor)")->check(CLI::NonNegativeNumber);
+  app.add_option("--seed", cmd->seed, "study seed (overrides the descriptor)")->check(wholeNumberAtLeastZero());
   return [cmd, condition, trial, trace, &common]() {
     const ExperimentSpec spec = loadSpec(*cmd, common);
     const PluginRegistry plugins(PluginRegistry::defaultDirectories());
