@@ -826,6 +826,32 @@ TEST(Comparison, MethodsAreComparedWithinEachConditionAgainstTheFirst) {
   EXPECT_NE(comparisonTable(rows).find("Fisher p"), std::string::npos);
 }
 
+TEST(Comparison, AMethodRunInSeveralStudiesIsLabelledWithEachStudy) {
+  auto study = [](const std::vector<std::string>& methods) {
+    StudySummary s;
+    for (const std::string& m : methods) {
+      ConditionSummary c;
+      c.condition.factors = {{"object", "pen"}, {"method", m}};
+      c.trials = 4;
+      s.conditions.push_back(c);
+    }
+    return s;
+  };
+  // "compliant" ran in both folders (say, two physics settings), "geometric" only in the first.
+  const auto all = conditionsOfStudies({{"yielding", study({"compliant", "geometric"})}, {"worm", study({"compliant"})}});
+  ASSERT_EQ(all.size(), 3u);
+  EXPECT_EQ(all[0].condition.factors[1].second, "compliant (yielding)");
+  EXPECT_EQ(all[1].condition.factors[1].second, "geometric");
+  EXPECT_EQ(all[2].condition.factors[1].second, "compliant (worm)");
+  EXPECT_EQ(all[0].condition.factors[0], (std::pair<std::string, std::string>{"object", "pen"}));
+  const auto rows = compareMethods(all);
+  ASSERT_EQ(rows.size(), 1u);
+  ASSERT_EQ(rows[0].methods.size(), 3u);
+  EXPECT_EQ(rows[0].methods[2].method, "compliant (worm)");
+  // One study: names unchanged.
+  EXPECT_EQ(conditionsOfStudies({{"only", study({"compliant"})}})[0].condition.factors[1].second, "compliant");
+}
+
 TEST(Comparison, McNemarExactTestMatchesTheBinomialTail) {
   // 19 pairs gained, 14 lost: 2 P(X <= 14), X ~ Bin(33, 1/2) = 0.48685 (R: binom.test(14, 33)).
   EXPECT_NEAR(mcnemarExactTwoSided(14, 19), 0.486850, 1e-6);

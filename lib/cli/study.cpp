@@ -21,6 +21,13 @@ namespace {
 
 // A check for integer options that names the rule ("a whole number >= 0") instead of
 // CLI::NonNegativeNumber's range up to the largest double.
+// The last component of a folder path, trailing slashes ignored ("results/worm/" -> "worm").
+std::string folderName(std::string path) {
+  while (path.size() > 1 && path.back() == '/') path.pop_back();
+  const std::size_t slash = path.find_last_of('/');
+  return slash == std::string::npos ? path : path.substr(slash + 1);
+}
+
 CLI::Validator wholeNumberAtLeastZero() {
   return CLI::Validator(
       [](const std::string& text) -> std::string {
@@ -251,12 +258,13 @@ Action addCompare(CLI::App& app, const CommonOptions&) {
   auto dirs = std::make_shared<std::vector<std::string>>();
   app.add_option("dirs", *dirs, "study output folders (each with summary.json)")->required();
   return [dirs]() {
-    std::vector<ConditionSummary> all;
-    for (const std::string& d : *dirs) {
-      const StudySummary s = loadSummaryJson(d + "/summary.json");
-      all.insert(all.end(), s.conditions.begin(), s.conditions.end());
-    }
-    std::cout << comparisonTable(compareMethods(all));
+    // Each folder labelled by its name (the whole path where two folders share a name).
+    std::map<std::string, int> name_count;
+    for (const std::string& d : *dirs) ++name_count[folderName(d)];
+    std::vector<std::pair<std::string, StudySummary>> studies;
+    for (const std::string& d : *dirs)
+      studies.emplace_back(name_count[folderName(d)] > 1 ? d : folderName(d), loadSummaryJson(d + "/summary.json"));
+    std::cout << comparisonTable(compareMethods(conditionsOfStudies(studies)));
     return 0;
   };
 }

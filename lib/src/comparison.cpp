@@ -5,6 +5,7 @@
 #include <fstream>
 #include <iomanip>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <sstream>
 
 #include "text_table.hpp"
@@ -93,6 +94,26 @@ std::vector<ComparisonRow> compareMethods(const std::vector<ConditionSummary>& c
     }
   }
   return rows;
+}
+
+std::vector<ConditionSummary> conditionsOfStudies(const std::vector<std::pair<std::string, StudySummary>>& studies) {
+  // How many studies ran each method name.
+  std::map<std::string, int> studies_with;
+  for (const auto& [label, summary] : studies) {
+    std::set<std::string> methods;
+    for (const ConditionSummary& c : summary.conditions)
+      for (const auto& f : c.condition.factors)
+        if (f.first == "method") methods.insert(f.second);
+    for (const std::string& m : methods) ++studies_with[m];
+  }
+  std::vector<ConditionSummary> all;
+  for (const auto& [label, summary] : studies)
+    for (ConditionSummary c : summary.conditions) {
+      for (auto& f : c.condition.factors)
+        if (f.first == "method" && studies_with[f.second] > 1) f.second += " (" + label + ")";
+      all.push_back(std::move(c));
+    }
+  return all;
 }
 
 std::string comparisonTable(const std::vector<ComparisonRow>& rows) {

@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "grasplab/study.hpp"
@@ -48,6 +49,13 @@ struct ComparisonRow {
 // Groups conditions (from one or more studies) by their factors other than the method.
 std::vector<ComparisonRow> compareMethods(const std::vector<ConditionSummary>& conditions);
 std::string comparisonTable(const std::vector<ComparisonRow>& rows);
+
+// The conditions of several studies, for compareMethods: `studies` pairs a label (grasplab compare
+// passes the folder's name) with each study's summary. A method name that more than one study ran
+// becomes "method (label)" in every study that ran it, so that two runs of the same descriptor
+// under different settings (physics data, plugin parameters) show as two methods; names only one
+// study ran are kept.
+std::vector<ConditionSummary> conditionsOfStudies(const std::vector<std::pair<std::string, StudySummary>>& studies);
 
 // Reads a study folder's summary.json back (conditions with factors, counts and failures);
 // throws InputError naming the file on a missing or malformed summary.
