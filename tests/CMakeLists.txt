@@ -77,6 +77,8 @@ grasplab_test(test_study study test_study.cpp)
 target_compile_definitions(test_study PRIVATE GRASPLAB_BUILT_PLUGIN_DIR="${CMAKE_BINARY_DIR}/plugins"
                            GRASPLAB_TEST_PLUGIN_DIR="${GRASPLAB_TEST_PLUGIN_DIR}")
 add_dependencies(test_study compliant_landing compliant_grasp lift_transport compliant_release ${broken_targets})
+# To write a results database as an earlier GraspLab did (the column-migration test).
+target_link_libraries(test_study PRIVATE PkgConfig::SQLITE3)
 
 # Study runs through the program: kill -9 and --resume, the folder lock; every shipped descriptor.
 add_test(NAME study.faults COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/run_study_faults.sh $<TARGET_FILE:grasplab_cli>

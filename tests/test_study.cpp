@@ -1,6 +1,7 @@
 // Experiment descriptors and the study runner: every field parsed, errors located by line and
 // column, conditions crossed, seeds independent of the method and of the thread count.
 #include <gtest/gtest.h>
+#include <sqlite3.h>
 
 #include <cmath>
 #include <filesystem>
@@ -458,6 +459,71 @@ steps = [{ plugin = "compliant_landing", role = "landing" }]
   EXPECT_NE(materials.find("contact_materials changed"), std::string::npos) << materials;
   EXPECT_NE(materials.find("material default"), std::string::npos) << materials;  // names the line that differs
   EXPECT_EQ(runStudy(study, o).trials_resumed, 1);  // the unchanged study still resumes
+}
+
+// The object's turn in the grip over the lift (ground truth, TrialRecord::in_hand_rotation_rad) is
+// recorded per trial and summarised per condition; a results folder written before the column
+// existed gains it when a run resumes into it, its old rows reading NaN.
+TEST(Study, InHandRotationIsMeasuredOverTheLiftAndOldFoldersGainItsColumn) {
+  const CompiledStudy study = compiled(R"toml(
+[study]
+name = "turn"
+seed = 4
+trials_per_condition = 2
+[objects.maglite]
+asset = "objects/maglite.urdf"
+half_size_m = [0.01, 0.01]
+[preshapes.cup]
+[methods.pick]
+steps = [{ plugin = "compliant_landing", role = "landing" }, { plugin = "compliant_grasp", role = "grasp" },
+         { plugin = "lift_transport", role = "lift", parameters = { lift_height_m = 0.12 } }]
+)toml");
+  const std::string dir = ::testing::TempDir() + "grasplab_turn";
+  const auto first = runInto(study, dir, 2);
+  ASSERT_EQ(first.size(), 2u);
+  for (const TrialRecord& r : first) {
+    ASSERT_TRUE(std::isfinite(r.in_hand_rotation_rad)) << r.outcome << " " << r.reason;
+    EXPECT_GE(r.in_hand_rotation_rad, 0.0);
+    EXPECT_LE(r.in_hand_rotation_rad, M_PI);
+    // A lift that held the object turned it less than a quarter turn in the grip.
+    if (r.outcome == "success") {
+      EXPECT_LT(r.in_hand_rotation_rad, M_PI / 4) << r.trial_index;
+    }
+  }
+  const StudySummary summary = summarize(study, first);
+  ASSERT_EQ(summary.conditions.size(), 1u);
+  EXPECT_EQ(summary.conditions[0].in_hand_rotation_trials, 2);
+  EXPECT_NEAR(summary.conditions[0].in_hand_rotation_median_deg,
+              0.5 * (first[0].in_hand_rotation_rad + first[1].in_hand_rotation_rad) * 180.0 / M_PI, 1e-9);
+  EXPECT_NE(summaryJson(summary).find("\"in_hand_rotation_deg\""), std::string::npos);
+  EXPECT_NE(trialsCsv(study, first).find(",in_hand_rotation_deg,"), std::string::npos);
+
+  // The folder as an earlier GraspLab wrote it: no in_hand_rotation_rad column, and trial 1 not run.
+  {
+    sqlite3* db = nullptr;
+    ASSERT_EQ(sqlite3_open((dir + "/results.sqlite").c_str(), &db), SQLITE_OK);
+    EXPECT_EQ(sqlite3_exec(db, "DELETE FROM trials WHERE trial_index = 1; ALTER TABLE trials DROP COLUMN in_hand_rotation_rad;", nullptr,
+                           nullptr, nullptr),
+              SQLITE_OK)
+        << sqlite3_errmsg(db);
+    sqlite3_close(db);
+  }
+  const auto old_rows = readTrialRecords(dir);
+  ASSERT_EQ(old_rows.size(), 1u);
+  EXPECT_TRUE(std::isnan(old_rows[0].in_hand_rotation_rad));
+  EXPECT_EQ(old_rows[0].final_state_hash, first[0].final_state_hash);
+  StudyOptions o;
+  o.out_dir = dir;
+  o.resume = true;
+  const StudyResult resumed = runStudy(study, o);
+  EXPECT_EQ(resumed.trials_resumed, 1);
+  EXPECT_EQ(resumed.trials_run, 1);
+  const auto rows = readTrialRecords(dir);
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_TRUE(std::isnan(rows[0].in_hand_rotation_rad));
+  EXPECT_EQ(rows[1].in_hand_rotation_rad, first[1].in_hand_rotation_rad);  // the same trial, the same value
+  EXPECT_EQ(rows[1].final_state_hash, first[1].final_state_hash);
+  EXPECT_EQ(resumed.summary.conditions[0].in_hand_rotation_trials, 1);
 }
 
 // A batch-scheduler array: shards run their share of the trials (numbered across the study),

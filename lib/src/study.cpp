@@ -91,8 +91,19 @@ CREATE TABLE IF NOT EXISTS trials (
   sim_time_s REAL,
   wall_time_s REAL,
   final_state_hash TEXT NOT NULL,
+  in_hand_rotation_rad REAL,
   PRIMARY KEY (condition_id, trial_index));
 )sql";
+
+// Columns added after the first schema, with their types: a folder written before them gains them
+// when a run resumes into it (ALTER TABLE), and reads them as NULL when only read (a merge source).
+const std::vector<std::pair<std::string, std::string>> kAddedColumns = {{"in_hand_rotation_rad", "REAL"}};
+// The columns of the first schema, in the order insertTrial binds and readRows reads them; the
+// added columns follow.
+const char* kFirstColumns =
+    "condition_id, trial_index, seed, outcome, reason, failed_step, peak_fingertip_force_n, peak_wrist_force_n, object_rise_m, "
+    "transport_error_m, placement_error_m, placement_tilt_rad, touch_order, durations_json, metrics_json, samples_json, "
+    "state_hashes_json, sim_time_s, wall_time_s, final_state_hash";
 
 json pairsToJson(const std::vector<std::pair<std::string, double>>& pairs) {
   json j = json::array();
@@ -121,9 +132,26 @@ std::string columnText(sqlite3_stmt* s, int i) {
   return t ? reinterpret_cast<const char*>(t) : "";
 }
 
+// The trials table's column names, in order.
+std::vector<std::string> trialColumns(Database& db) {
+  Database::Statement st;
+  db.prepare(st, "PRAGMA table_info(trials)");
+  std::vector<std::string> names;
+  while (sqlite3_step(st.s) == SQLITE_ROW) names.push_back(columnText(st.s, 1));
+  return names;
+}
+
+// Adds the columns of kAddedColumns that a results database written by an earlier GraspLab lacks.
+void addMissingColumns(Database& db) {
+  const std::vector<std::string> have = trialColumns(db);
+  for (const auto& [name, type] : kAddedColumns)
+    if (std::find(have.begin(), have.end(), name) == have.end()) db.exec("ALTER TABLE trials ADD COLUMN " + name + " " + type);
+}
+
 void insertTrial(Database& db, const TrialRecord& r) {
   Database::Statement st;
-  db.prepare(st, "INSERT INTO trials VALUES (?1,?2,?3,?4,?5,?6,?7,?8,?9,?10,?11,?12,?13,?14,?15,?16,?17,?18,?19,?20)");
+  db.prepare(st, std::string("INSERT INTO trials (") + kFirstColumns +
+                     ", in_hand_rotation_rad) VALUES (?1,?2,?3,?4,?5,?6,?7,?8,?9,?10,?11,?12,?13,?14,?15,?16,?17,?18,?19,?20,?21)");
   bindText(st.s, 1, r.condition_id);
   sqlite3_bind_int(st.s, 2, r.trial_index);
   bindText(st.s, 3, std::to_string(r.seed));
@@ -146,13 +174,19 @@ void insertTrial(Database& db, const TrialRecord& r) {
   bindReal(st.s, 18, r.sim_time_s);
   bindReal(st.s, 19, r.wall_time_s);
   bindText(st.s, 20, hex64(r.final_state_hash));
+  bindReal(st.s, 21, r.in_hand_rotation_rad);
   // One statement in autocommit mode: the row is durable when sqlite3_step returns.
   if (sqlite3_step(st.s) != SQLITE_DONE) throw std::runtime_error(std::string("results database: ") + sqlite3_errmsg(db.handle()));
 }
 
 std::vector<TrialRecord> readRows(Database& db) {
   Database::Statement st;
-  db.prepare(st, "SELECT * FROM trials ORDER BY condition_id, trial_index");
+  // Named columns; those added since the folder was written read as NULL.
+  const std::vector<std::string> have = trialColumns(db);
+  std::string added;
+  for (const auto& [name, type] : kAddedColumns)
+    added += ", " + (std::find(have.begin(), have.end(), name) != have.end() ? name : "NULL AS " + name);
+  db.prepare(st, std::string("SELECT ") + kFirstColumns + added + " FROM trials ORDER BY condition_id, trial_index");
   std::vector<TrialRecord> out;
   while (sqlite3_step(st.s) == SQLITE_ROW) {
     TrialRecord r;
@@ -177,6 +211,7 @@ std::vector<TrialRecord> readRows(Database& db) {
     r.sim_time_s = columnReal(st.s, 17);
     r.wall_time_s = columnReal(st.s, 18);
     r.final_state_hash = std::stoull(columnText(st.s, 19), nullptr, 16);
+    r.in_hand_rotation_rad = columnReal(st.s, 20);
     out.push_back(std::move(r));
   }
   return out;
@@ -401,13 +436,14 @@ StudySummary summarize(const CompiledStudy& study, const std::vector<TrialRecord
   for (const Condition& c : expandConditions(study)) {
     ConditionSummary cs;
     cs.condition = c;
-    std::vector<double> forces;
+    std::vector<double> forces, turns_deg;
     for (const TrialRecord& r : records) {
       if (r.condition_id != c.id || r.trial_index >= c.trials) continue;
       ++cs.trials;
       if (r.outcome == "success") ++cs.successes;
       else ++cs.failures[r.outcome];
       forces.push_back(r.peak_fingertip_force_n);
+      if (std::isfinite(r.in_hand_rotation_rad)) turns_deg.push_back(r.in_hand_rotation_rad * 180.0 / M_PI);
       cs.outcomes.push_back(TrialOutcome{r.trial_index, r.seed, r.outcome == "success"});
     }
     std::sort(cs.outcomes.begin(), cs.outcomes.end(), [](const TrialOutcome& a, const TrialOutcome& b) { return a.trial < b.trial; });
@@ -416,6 +452,8 @@ StudySummary summarize(const CompiledStudy& study, const std::vector<TrialRecord
     cs.ci95 = wilsonInterval(cs.successes, cs.trials);
     cs.peak_fingertip_force_median_n = median(forces);
     cs.peak_fingertip_force_max_n = forces.empty() ? NAN : *std::max_element(forces.begin(), forces.end());
+    cs.in_hand_rotation_trials = static_cast<int>(turns_deg.size());
+    cs.in_hand_rotation_median_deg = median(turns_deg);
     s.conditions.push_back(std::move(cs));
   }
   return s;
@@ -449,6 +487,7 @@ std::string summaryJson(const StudySummary& summary) {
                                {"failures", failures},
                                {"peak_fingertip_force_n", {{"median", number(c.peak_fingertip_force_median_n)},
                                                            {"max", number(c.peak_fingertip_force_max_n)}}},
+                               {"in_hand_rotation_deg", {{"median", number(c.in_hand_rotation_median_deg)}, {"trials", c.in_hand_rotation_trials}}},
                                {"outcomes", outcomes}});
   }
   return j.dump(2) + "\n";
@@ -460,7 +499,7 @@ std::string summaryTable(const StudySummary& summary) {
   const std::vector<std::string> shown = detail::varyingFactors(lists);  // only factors that vary
   std::vector<std::vector<std::string>> rows;
   std::vector<std::string> header = shown;
-  header.insert(header.end(), {"trials", "success", "95% CI", "peak tip force (median/max N)", "failures"});
+  header.insert(header.end(), {"trials", "success", "95% CI", "peak tip force (median/max N)", "turn in hand (median deg)", "failures"});
   rows.push_back(header);
   for (const auto& c : summary.conditions) {
     std::vector<std::string> row;
@@ -469,7 +508,10 @@ std::string summaryTable(const StudySummary& summary) {
     if (c.trials > 0) force << std::fixed << std::setprecision(1) << c.peak_fingertip_force_median_n << " / " << c.peak_fingertip_force_max_n;
     else force << "-";
     row.push_back(std::to_string(c.trials) + (c.trials < c.condition.trials ? "/" + std::to_string(c.condition.trials) : ""));
-    row.insert(row.end(), {detail::percent(c.success_rate), detail::percentInterval(c.ci95), force.str(), detail::failureList(c.failures)});
+    std::ostringstream turn;
+    if (c.in_hand_rotation_trials > 0) turn << std::fixed << std::setprecision(1) << c.in_hand_rotation_median_deg;
+    else turn << "-";
+    row.insert(row.end(), {detail::percent(c.success_rate), detail::percentInterval(c.ci95), force.str(), turn.str(), detail::failureList(c.failures)});
     rows.push_back(row);
   }
   return detail::alignedTable(rows);
@@ -481,7 +523,7 @@ std::string trialsCsv(const CompiledStudy& study, const std::vector<TrialRecord>
   std::ostringstream s;
   s << std::setprecision(9);
   s << "condition,object,preshape,perception,method,trial,seed,outcome,failed_step,reason,peak_fingertip_force_n,"
-       "peak_wrist_force_n,object_rise_m,transport_error_m,placement_error_m,placement_tilt_deg,touch_order,"
+       "peak_wrist_force_n,object_rise_m,transport_error_m,placement_error_m,placement_tilt_deg,in_hand_rotation_deg,touch_order,"
        "sim_time_s,wall_time_s,final_state_hash\n";
   auto quoted = [](const std::string& t) {
     std::string q = "\"";
@@ -501,7 +543,7 @@ std::string trialsCsv(const CompiledStudy& study, const std::vector<TrialRecord>
     s << ',' << r.trial_index << ',' << r.seed << ',' << r.outcome << ',' << r.failed_step << ',' << quoted(r.reason) << ','
       << num(r.peak_fingertip_force_n) << ',' << num(r.peak_wrist_force_n) << ',' << num(r.object_rise_m) << ','
       << num(r.transport_error_m) << ',' << num(r.placement_error_m) << ',' << num(r.placement_tilt_rad * 180.0 / M_PI) << ','
-      << quoted(r.touch_order) << ',' << num(r.sim_time_s) << ',' << num(r.wall_time_s) << ',' << hex64(r.final_state_hash) << "\n";
+      << num(r.in_hand_rotation_rad * 180.0 / M_PI) << ',' << quoted(r.touch_order) << ',' << num(r.sim_time_s) << ',' << num(r.wall_time_s) << ',' << hex64(r.final_state_hash) << "\n";
   }
   return s.str();
 }
@@ -543,6 +585,7 @@ StudyResult runStudy(const CompiledStudy& study, const StudyOptions& options) {
   db.exec("PRAGMA journal_mode=WAL");
   db.exec("PRAGMA synchronous=FULL");
   db.exec(kSchema);
+  addMissingColumns(db);
   std::map<std::string, std::string> meta = readStudyTable(db);
   std::vector<TrialRecord> previous = readRows(db);
   if (existed && (!previous.empty() || !meta.empty())) {

@@ -73,6 +73,10 @@ struct ConditionSummary {
   std::map<std::string, int> failures;            // outcome -> count (success not included)
   double peak_fingertip_force_median_n = 0.0;
   double peak_fingertip_force_max_n = 0.0;
+  // Ground truth: the median of TrialRecord::in_hand_rotation_rad (in deg) over the trials that
+  // reached the end of the lift's hold (NAN when none did), and how many did.
+  double in_hand_rotation_median_deg = NAN;
+  int in_hand_rotation_trials = 0;
   std::vector<TrialOutcome> outcomes;             // finished trials in trial order (empty when unknown)
 };
 

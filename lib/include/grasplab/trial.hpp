@@ -85,6 +85,10 @@ struct TrialRecord {
   double transport_error_m = NAN;       // horizontal lag of the object behind the carry
   double placement_error_m = NAN;       // horizontal, where released vs where carried
   double placement_tilt_rad = NAN;      // change of the long axis elevation over the trial
+  // Ground truth: how far the object turned in the hand (rad) from the start of the lift step (the
+  // grasp's end) to the end of its hold: the angle of the rotation of the object's root frame
+  // expressed in the palm frame. NAN when the trial ended before the lift's hold.
+  double in_hand_rotation_rad = NAN;
   std::string touch_order;              // e.g. "2,1,3" (fingers 1..3) from the landing's metrics
   std::vector<std::pair<std::string, double>> durations_s;  // per step, by plugin name
   std::vector<std::pair<std::string, double>> step_wall_times_s;  // per step, wall s (benchmarks; not stored)
