@@ -1,4 +1,5 @@
 // grasplab plugins [--json]: every primitive plugin found, with its parameters.
+#include <algorithm>
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
@@ -73,12 +74,16 @@ Action addPlugins(CLI::App& app, const CommonOptions&) {
       std::cout << nlohmann::json{{"plugins", out}, {"refused", registry.refused()}, {"search_path", search}}.dump(2) << '\n';
       return 0;
     }
+    // The name column as wide as the longest name (and a space), so no name runs into its type.
+    std::size_t name_width = 28;
+    for (const auto& lib : registry.plugins())
+      for (const PluginParameter& p : lib->description().parameters) name_width = std::max(name_width, p.name.size() + 1);
     for (const auto& lib : registry.plugins()) {
       const PluginDescription& d = lib->description();
       std::cout << d.name << ' ' << d.version << "  " << d.description << "\n  " << d.library_path << "\n";
       for (const PluginParameter& p : d.parameters) {
         // Choices and booleans by name (the JSON keeps the number: the choice's index, 0 or 1).
-        std::cout << "    " << std::left << std::setw(28) << p.name << std::setw(8) << typeName(p.type) << " default ";
+        std::cout << "    " << std::left << std::setw(static_cast<int>(name_width)) << p.name << std::setw(8) << typeName(p.type) << " default ";
         const bool named_choice = p.type == GRASPLAB_PARAM_CHOICE && p.default_value >= 0.0 &&
                                   p.default_value < static_cast<double>(p.choices.size());
         if (named_choice) std::cout << p.choices[static_cast<std::size_t>(p.default_value)];
