@@ -18,6 +18,12 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
+def bad_input(message):
+    """Bad input: the message on stderr and exit code 2 (GraspLab's convention)."""
+    print(message, file=sys.stderr)
+    sys.exit(2)
+
+
 def load(dirs):
     conditions = []
     for d in dirs:
@@ -26,7 +32,7 @@ def load(dirs):
             with open(path) as f:
                 s = json.load(f)
         except (OSError, ValueError) as e:
-            sys.exit(f"{path}: {e}")
+            bad_input(f"{path}: {e}")
         for c in s["conditions"]:
             c["study"] = s["study"]
             c["folder"] = os.path.basename(os.path.normpath(d))
@@ -101,11 +107,11 @@ def main():
     a = p.parse_args()
     conditions = load(a.dirs)
     if not conditions:
-        sys.exit("no conditions")
+        bad_input("no conditions")
     out = a.out or os.path.join(a.dirs[0], "success_rates.png")
     if a.x:
         if a.x not in conditions[0]["factors"]:
-            sys.exit(f"no factor '{a.x}' (factors: {', '.join(conditions[0]['factors'])})")
+            bad_input(f"no factor '{a.x}' (factors: {', '.join(conditions[0]['factors'])})")
         lines(conditions, a.x, out)
     else:
         bars(conditions, out)

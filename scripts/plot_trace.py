@@ -19,17 +19,32 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 
+def bad_input(message):
+    """Bad input: the message on stderr and exit code 2 (GraspLab's convention)."""
+    print(message, file=sys.stderr)
+    sys.exit(2)
+
+
 def load(path):
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
+    try:
+        with open(path, newline="") as f:
+            rows = list(csv.DictReader(f))
+    except (OSError, UnicodeDecodeError, csv.Error) as e:
+        bad_input(f"{path}: {e}")
     if not rows:
-        sys.exit(f"{path}: empty trace")
+        bad_input(f"{path}: empty trace")
+    if "primitive" not in rows[0]:
+        bad_input(f"{path}: not a GraspLab trace (no 'primitive' column)")
     cols = {}
-    for key in rows[0]:
-        if key == "primitive":
-            cols[key] = [r[key] for r in rows]
-        else:
-            cols[key] = [float(r[key]) for r in rows]
+    for line, r in enumerate(rows, start=2):
+        for key, value in r.items():
+            if key == "primitive":
+                cols.setdefault(key, []).append(value)
+                continue
+            try:
+                cols.setdefault(key, []).append(float(value))
+            except (TypeError, ValueError):
+                bad_input(f"{path}:{line}: column '{key}' holds '{value}', not a number")
     return cols
 
 
@@ -118,7 +133,7 @@ def main():
             grasp_figure(c, title, path)
             made.append(path)
     if not made:
-        sys.exit(f"{a.trace}: no {a.phase} phase in this trace")
+        bad_input(f"{a.trace}: no {a.phase} phase in this trace")
     for m in made:
         print(m)
 

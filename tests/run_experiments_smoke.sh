@@ -26,6 +26,22 @@ if grep -q ": $row_outcome" "$tmp/trial.out" && [ -s "$tmp/trial0.csv" ]; then
 else
   echo "FAIL: grasplab trial gave: $(head -1 "$tmp/trial.out"), the study row says $row_outcome"; fail=1
 fi
+# The plotting scripts draw the quickstart's results and trace, and refuse bad input with exit 2.
+scripts=$(cd "$experiments/../scripts" && pwd)
+for plot in "plot_study.py $tmp/quickstart --out $tmp/rates.png:$tmp/rates.png" \
+            "plot_turn.py $tmp/quickstart --out $tmp/turn.png:$tmp/turn.png" \
+            "plot_trace.py $tmp/trial0.csv --out $tmp/trace.png:$tmp/trace_grasp.png"; do
+  args=${plot%%:*}; png=${plot##*:}
+  if /usr/bin/python3 $scripts/$args >"$tmp/plot.out" 2>&1 && [ -s "$png" ]; then
+    echo "ok: ${args%% *} draws $(basename "$png")"
+  else
+    echo "FAIL: ${args%% *}:"; cat "$tmp/plot.out"; fail=1
+  fi
+done
+for bad in "plot_study.py $tmp/nothing" "plot_turn.py $tmp/nothing" "plot_trace.py $tmp/quickstart/summary.json" "plot_turn.py $tmp/quickstart --bins 30,10"; do
+  /usr/bin/python3 $scripts/$bad >/dev/null 2>"$tmp/plot.err"; rc=$?
+  if [ $rc -eq 2 ] && [ -s "$tmp/plot.err" ]; then echo "ok: ${bad%% *} refuses bad input (exit 2)"; else echo "FAIL: ${bad%% *} on bad input: exit $rc"; cat "$tmp/plot.err"; fail=1; fi
+done
 # The C++ twin: the same rows as quickstart.toml, but for the wall-clock column.
 "$cpp_twin" "$tmp/cpp" 1 2 >/dev/null || { echo "FAIL: the C++ twin did not run"; fail=1; }
 strip() { /usr/bin/python3 -c "
