@@ -1,6 +1,8 @@
 // The plugin host: discovery, ABI checks, parameter validation, and broken plugins.
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include <functional>
 #include <map>
 #include <memory>
@@ -246,6 +248,55 @@ TEST(CompliantGraspContact, TheFingerThatCompletesThePinchHoldsPressesOrSqueezes
   const auto squeeze = thumbAtTheEndOfThePinch("squeeze");
   EXPECT_NEAR(squeeze.first, 1.6, 1e-9);
   EXPECT_NEAR(squeeze.second, 0.7, 1e-9);
+}
+
+// compliant_release's ease_backoff_radps, on synthetic frames: the hand pushed on the surface
+// (contact), every finger at 1.5 rad; the thumb presses on the object while its target is above
+// 1.3 rad (its gauge 4000 counts per rad below 2000 there, steady at 2000 below), fingers 1 and 2
+// press on nothing; each motor follows its target at once. Returns each finger's target (rad)
+// 0.4 s in, inside the 0.5 s easing.
+std::array<double, 3> releaseTargetsWhileEasing(double backoff_radps, bool thumb_blocked = false) {
+  auto release = test::makePrimitive("compliant_release", {{"ease_backoff_radps", ParameterValue::of(backoff_radps)}});
+  grasplab_sensor_frame frame{};
+  frame.struct_size = sizeof(frame);
+  frame.palm_orientation_xyzw[3] = frame.sensor_in_palm_xyzw[3] = frame.object_orientation_xyzw[3] = 1.0;
+  frame.surface_normal[2] = 1.0;
+  for (int f = 0; f < 3; ++f) frame.strain_counts[f] = 2000, frame.finger_inner_rad[f] = frame.finger_motor_rad[f] = 1.5;
+  std::string error;
+  EXPECT_TRUE(release->start(frame, error)) << error;
+  const double dt = 0.002;
+  std::array<double, 3> targets{1.5, 1.5, 1.5};  // where the fingers are until the first targets
+  for (int cycle = 1; cycle <= 200; ++cycle) {
+    frame.time_s = cycle * dt;
+    frame.wrist_force_n[2] = -10.0;  // 10 N along the release's direction (palm -z): the surface
+    const PrimitiveStep step = release->update(frame, dt);
+    EXPECT_EQ(step.code, GRASPLAB_RUNNING);
+    if (step.command.flags & GRASPLAB_COMMAND_FINGER_TARGETS)
+      for (int f = 0; f < 3; ++f) targets[static_cast<std::size_t>(f)] = step.command.finger_target_rad[f];
+    // The motors follow their targets; the thumb's gauge shows its press.
+    for (int f = 0; f < 3; ++f) frame.finger_motor_rad[f] = targets[static_cast<std::size_t>(f)];
+    if (thumb_blocked) frame.finger_motor_rad[2] = 1.5;  // held where it is: pressing, steady
+    frame.strain_counts[2] = 2000 - static_cast<int>(4000.0 * std::max(0.0, frame.finger_motor_rad[2] - 1.3));
+  }
+  return targets;
+}
+
+TEST(CompliantReleaseEasing, ABackingOffFingerStopsWhereItsGaugeHoldsSteady) {
+  // Off (the default): the easing's targets stay loosen_squeeze_rad (0.05) past the fingers.
+  const auto off = releaseTargetsWhileEasing(0.0);
+  for (double t : off) EXPECT_NEAR(t, 1.55, 1e-9);
+  // 1 rad/s: fingers 1 and 2, steady from the start, stop after the first 0.1 s window (0.1 rad
+  // back from 1.55); the thumb backs off until its press is gone (1.3 rad, about 0.25 s) and at
+  // most two windows more (the window in which the press ends still shows a change).
+  const auto on = releaseTargetsWhileEasing(1.0);
+  EXPECT_NEAR(on[0], 1.45, 0.01);
+  EXPECT_NEAR(on[1], 1.45, 0.01);
+  EXPECT_LT(on[2], 1.3 + 1e-9) << "the thumb still presses";
+  EXPECT_GT(on[2], 1.3 - 2 * 1.0 * 0.1 - 0.01) << "the thumb backed off past its steady windows";
+  // A thumb whose motor does not follow is blocked, not free: its steady gauge does not end its
+  // back-off (about 0.38 s of it by 0.4 s).
+  const auto blocked = releaseTargetsWhileEasing(1.0, true);
+  EXPECT_LT(blocked[2], 1.55 - 0.3);
 }
 
 }  // namespace

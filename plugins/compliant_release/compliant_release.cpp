@@ -25,7 +25,7 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
     using grasplab::plugin::real;
     grasplab::plugin::PrimitiveInfo i;
     i.name = "compliant_release";
-    i.version = "1.3.0";
+    i.version = "1.4.0";
     i.description = "Force-compliant release of a held object onto the support surface";
     i.parameters = {
         real("descend_speed_mps", 0.02, 0.001, 0.2, "m/s", "speed along the surface normal while looking for the surface"),
@@ -42,13 +42,19 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
         real("loosen_time_s", 0.5, 0.0, 10.0, "s", "time over which the grip eases (0: open at once; README: 0 / 0.1 / 0.2 / 0.3 / 0.5 / 1 / 2 s measured)"),
         real("loosen_squeeze_rad", 0.05, 0.0, 1.0, "rad", "while easing, finger targets lie this far past the angles at surface contact, so the fingers keep pressing"),
         real("open_torque_nm", 0.45, 0.05, 1.5, "N m", "finger torque ceiling while opening"),
+        real("ease_backoff_radps", 0.0, 0.0, 2.0, "rad/s",
+             "while the grip eases, each finger's target also moves open at this speed until its strain gauge holds steady (it no longer presses): for a "
+             "non-backdrivable (worm) drive, which ignores the lowered torque ceilings; 0: off"),
+        real("ease_steady_counts", 40.0, 1.0, 1000.0, "counts",
+             "ease_backoff_radps: a finger's strain whose range over 0.1 s while its motor backs off is less than this holds steady (noise: 6 counts standard deviation, a range of about 30 over 50 readings)"),
+        real("ease_max_s", 1.0, 0.0, 10.0, "s", "ease_backoff_radps: the easing ends this long after loosen_time_s even if a gauge never holds steady"),
         real("lateral_gain_per_s", 2.0, 0.0, 20.0, "1/s",
              "on the way down the hand holds the point above which the release started: velocity across the surface normal per metre of drift"),
         real("retract_m", 0.05, 0.0, 0.5, "m", "retreat along the surface normal after opening"),
         real("timeout_s", 20.0, 0.1, 300.0, "s", "fails with timeout after this long"),
     };
     for (auto& c : grasplab::plugin::complianceParameters()) i.parameters.push_back(c);
-    i.sensor_channels = GRASPLAB_SENSE_WRIST_FT | GRASPLAB_SENSE_JOINTS | GRASPLAB_SENSE_HAND_POSE | GRASPLAB_SENSE_PERCEPTION;
+    i.sensor_channels = GRASPLAB_SENSE_WRIST_FT | GRASPLAB_SENSE_STRAIN | GRASPLAB_SENSE_JOINTS | GRASPLAB_SENSE_HAND_POSE | GRASPLAB_SENSE_PERCEPTION;
     i.command_channels = GRASPLAB_COMMAND_HAND_TWIST | GRASPLAB_COMMAND_FINGER_TARGETS | GRASPLAB_COMMAND_FINGER_TORQUE;
     return i;
   }
@@ -67,6 +73,9 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
     loosen_time_ = p.get("loosen_time_s");
     loosen_squeeze_ = p.get("loosen_squeeze_rad");
     open_torque_ = p.get("open_torque_nm");
+    backoff_speed_ = p.get("ease_backoff_radps");
+    steady_counts_ = p.get("ease_steady_counts");
+    ease_max_ = p.get("ease_max_s");
     compliance_.configure(p);
     retract_ = p.get("retract_m");
     lateral_gain_ = p.get("lateral_gain_per_s");
@@ -104,8 +113,14 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
           // alike; the opening below starts from the inner joints for the same reason. From the
           // motor positions the fingers that had not broken away opened first and the curled ones
           // pushed the object sideways (Table I, 2026-12-16: Maglite 6 of 24 against 14 of 24).
-          for (int f = 0; f < 3; ++f)
-            waypoint_[static_cast<std::size_t>(f)] = std::min(grasplab::plugin::kFingerClosedInnerRad, frame.fingerInner(f) + loosen_squeeze_);
+          for (int f = 0; f < 3; ++f) {
+            const std::size_t i = static_cast<std::size_t>(f);
+            waypoint_[i] = std::min(grasplab::plugin::kFingerClosedInnerRad, frame.fingerInner(f) + loosen_squeeze_);
+            eased_[i] = false;
+            strain_low_[i] = strain_high_[i] = frame.strain(f);
+            motor_mark_[i] = frame.fingerMotor(f);
+          }
+          strain_mark_time_ = frame.time();
           command.fingerTargets(waypoint_);
           command.handTwist(Vec3::Zero(), Vec3::Zero());
           break;
@@ -129,9 +144,36 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
         const double s = loosen_time_ > 0 ? std::min(1.0, (frame.time() - contact_time_) / loosen_time_) : 1.0;
         const double torque = grip_torque_ + (loosen_torque_ - grip_torque_) * s;
         command.fingerTorqueLimits({torque, torque, torque});
+        // With a back-off speed, each finger also opens until its gauge holds steady: a drive that
+        // does not backdrive keeps pressing whatever its torque ceiling, and only opening relieves
+        // it. Steady over 0.1 s while moving means the finger no longer presses on anything.
+        bool all_eased = true;
+        if (backoff_speed_ > 0.0) {
+          const bool window_ends = frame.time() - strain_mark_time_ >= kSteadyWindowS;
+          for (int f = 0; f < 3; ++f) {
+            const std::size_t i = static_cast<std::size_t>(f);
+            if (eased_[i]) continue;
+            waypoint_[i] = std::max(open_, std::min(waypoint_[i], frame.fingerMotor(f)) - backoff_speed_ * dt);
+            // Steady: the gauge's whole range over the window (not only its ends, which a press
+            // that falls and rises again can bring back to the same reading) within the band.
+            strain_low_[i] = std::min(strain_low_[i], frame.strain(f));
+            strain_high_[i] = std::max(strain_high_[i], frame.strain(f));
+            // And moving: a finger whose motor did not follow the back-off is blocked, not free
+            // (its gauge holds steady at whatever it presses with).
+            if (window_ends) {
+              const bool moved = motor_mark_[i] - frame.fingerMotor(f) > 0.25 * backoff_speed_ * kSteadyWindowS;
+              eased_[i] = moved && strain_high_[i] - strain_low_[i] < steady_counts_;
+              strain_low_[i] = strain_high_[i] = frame.strain(f);
+              motor_mark_[i] = frame.fingerMotor(f);
+            }
+            all_eased = all_eased && eased_[i];
+          }
+          if (window_ends) strain_mark_time_ = frame.time();
+        }
         command.fingerTargets(waypoint_);
         command.handTwist(compliance_.velocity(contact_push_, loosen_deadband_, max_comply_) * n, Vec3::Zero());
-        if (s >= 1.0) {
+        const bool easing_done = backoff_speed_ <= 0.0 || all_eased || frame.time() - contact_time_ >= loosen_time_ + ease_max_;
+        if (s >= 1.0 && easing_done) {
           phase_ = Phase::Open;
           open_push_ = push;  // F_r': the object's weight now on the surface
           command.fingerTorqueLimits({open_torque_, open_torque_, open_torque_});
@@ -177,6 +219,11 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
   Phase phase_ = Phase::Descend;
   double descend_ = 0.02, contact_ = 6.0, max_descent_ = 0.25, open_ = 0.8, step_ = 0.02;
   double grip_torque_ = 0.7, loosen_torque_ = 0.1, loosen_time_ = 0.5, loosen_squeeze_ = 0.05, open_torque_ = 0.45;
+  static constexpr double kSteadyWindowS = 0.1;  // s, the window over which a backing-off finger's strain must hold steady
+  double backoff_speed_ = 0.0, steady_counts_ = 40.0, ease_max_ = 1.0, strain_mark_time_ = 0.0;
+  std::array<bool, 3> eased_{};
+  std::array<int, 3> strain_low_{}, strain_high_{};  // counts, the range over the current window
+  std::array<double, 3> motor_mark_{};                 // rad, each motor at the window's start
   double max_comply_ = 0.005, open_deadband_ = 2.0, contact_push_ = 0.0, open_push_ = 0.0, loosen_deadband_ = 8.0, retract_ = 0.05, lateral_gain_ = 2.0, timeout_ = 20, contact_time_ = -1;
   grasplab::plugin::ForceCompliance compliance_;
   Vec3 start_force_ = Vec3::Zero(), start_pos_ = Vec3::Zero(), retract_from_ = Vec3::Zero();
