@@ -5,7 +5,9 @@
 // passes the contact level F_r. The grip then eases (the fingers' torque ceiling ramps from the
 // grasp's squeeze to a light press, the targets just past where the fingers are), so that an
 // object the squeeze held up in the fingers slides down onto the surface rather than dropping,
-// while the hand holds the push at F_r. Then the fingers open along their waypoints while the
+// while the hand holds the push at F_r (with ease_backoff_radps, for a drive that does not
+// backdrive and so ignores the ceilings, each finger also backs off until its strain gauge holds
+// steady). Then the fingers open along their waypoints while the
 // hand complies with F_d = F - F_r' (v = K_fp * deadband(-F_d), F_r' recorded when the opening
 // starts, with the object's weight on the surface): a curled fingertip that moves down as it
 // opens lifts the hand instead of jamming. Then it retracts.
