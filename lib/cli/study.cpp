@@ -19,8 +19,6 @@
 namespace grasplab::cli {
 namespace {
 
-// A check for integer options that names the rule ("a whole number >= 0") instead of
-// CLI::NonNegativeNumber's range up to the largest double.
 // The last component of a folder path, trailing slashes ignored ("results/worm/" -> "worm").
 std::string folderName(std::string path) {
   while (path.size() > 1 && path.back() == '/') path.pop_back();
@@ -28,6 +26,8 @@ std::string folderName(std::string path) {
   return slash == std::string::npos ? path : path.substr(slash + 1);
 }
 
+// A check for integer options that names the rule ("a whole number >= 0") instead of
+// CLI::NonNegativeNumber's range up to the largest double.
 CLI::Validator wholeNumberAtLeastZero() {
   return CLI::Validator(
       [](const std::string& text) -> std::string {

@@ -676,14 +676,15 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
     return total;
   };
   auto riseOf = [&] { return (comOf() - object_start).dot(normal); };
+  // The object's orientation in the palm frame, to tell how far it turns in the grip.
+  auto objectInPalm = [&] { return session.truePalmPose().getRotation().inverse() * object.rootPose().getRotation(); };
 
   for (const CompiledStudy::Step& step : steps) {
     PrimitiveInstance instance(step.plugin, step.parameter_values);
     const std::string& name = step.plugin->description().name;
     const btVector3 palm_before = session.truePalmPose().getOrigin();
     const btVector3 object_before = comOf();
-    // The object's orientation in the palm frame, to tell how far it turns in the grip.
-    const btQuaternion object_in_palm_before = session.truePalmPose().getRotation().inverse() * object.rootPose().getRotation();
+    const btQuaternion object_in_palm_before = objectInPalm();
     double max_rise = riseOf();
     // The scene has no floor: an object pushed off the table's edge would fall until the blow-up
     // check calls it a sim_error. The judge ends the primitive once it is below the table instead.
@@ -768,9 +769,8 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
         return rec;
       }
       rec.object_rise_m = riseOf();
-      const btQuaternion object_in_palm = session.truePalmPose().getRotation().inverse() * object.rootPose().getRotation();
       // The angle of the relative rotation, 2 atan2(|v|, |w|): no acos, so no NaN from rounding.
-      const btQuaternion turn = object_in_palm_before.inverse() * object_in_palm;
+      const btQuaternion turn = object_in_palm_before.inverse() * objectInPalm();
       rec.in_hand_rotation_rad = 2.0 * std::atan2(btVector3(turn.x(), turn.y(), turn.z()).length(), std::fabs(turn.w()));
       const btVector3 palm_moved = session.truePalmPose().getOrigin() - palm_before;
       const btVector3 object_moved = comOf() - object_before;

@@ -122,7 +122,7 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
             strain_low_[i] = strain_high_[i] = frame.strain(f);
             motor_mark_[i] = frame.fingerMotor(f);
           }
-          strain_mark_time_ = frame.time();
+          window_start_s_ = frame.time();
           command.fingerTargets(waypoint_);
           command.handTwist(Vec3::Zero(), Vec3::Zero());
           break;
@@ -149,9 +149,10 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
         // With a back-off speed, each finger also opens until its gauge holds steady: a drive that
         // does not backdrive keeps pressing whatever its torque ceiling, and only opening relieves
         // it. Steady over 0.1 s while moving means the finger no longer presses on anything.
+        // Without one there is nothing to wait for.
         bool all_eased = true;
         if (backoff_speed_ > 0.0) {
-          const bool window_ends = frame.time() - strain_mark_time_ >= kSteadyWindowS;
+          const bool window_ends = frame.time() - window_start_s_ >= kSteadyWindowS;
           for (int f = 0; f < 3; ++f) {
             const std::size_t i = static_cast<std::size_t>(f);
             if (eased_[i]) continue;
@@ -170,11 +171,11 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
             }
             all_eased = all_eased && eased_[i];
           }
-          if (window_ends) strain_mark_time_ = frame.time();
+          if (window_ends) window_start_s_ = frame.time();
         }
         command.fingerTargets(waypoint_);
         command.handTwist(compliance_.velocity(contact_push_, loosen_deadband_, max_comply_) * n, Vec3::Zero());
-        const bool easing_done = backoff_speed_ <= 0.0 || all_eased || frame.time() - contact_time_ >= loosen_time_ + ease_max_;
+        const bool easing_done = all_eased || frame.time() - contact_time_ >= loosen_time_ + ease_max_;
         if (s >= 1.0 && easing_done) {
           phase_ = Phase::Open;
           open_push_ = push;  // F_r': the object's weight now on the surface
@@ -222,7 +223,7 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
   double descend_ = 0.02, contact_ = 6.0, max_descent_ = 0.25, open_ = 0.8, step_ = 0.02;
   double grip_torque_ = 0.7, loosen_torque_ = 0.1, loosen_time_ = 0.5, loosen_squeeze_ = 0.05, open_torque_ = 0.45;
   static constexpr double kSteadyWindowS = 0.1;  // s, the window over which a backing-off finger's strain must hold steady
-  double backoff_speed_ = 0.0, steady_counts_ = 40.0, ease_max_ = 1.0, strain_mark_time_ = 0.0;
+  double backoff_speed_ = 0.0, steady_counts_ = 40.0, ease_max_ = 1.0, window_start_s_ = 0.0;
   std::array<bool, 3> eased_{};
   std::array<int, 3> strain_low_{}, strain_high_{};  // counts, the range over the current window
   std::array<double, 3> motor_mark_{};                 // rad, each motor at the window's start
