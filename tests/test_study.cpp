@@ -28,6 +28,7 @@ time_step_s = 0.0005
 gravity_mps2 = [0, 0, -9.8]
 solver_iterations = 80
 solver_residual_threshold = 1e-8
+solver_relaxation = 1.2
 joint_erp = 0.3
 contact_erp = 0.1
 friction_erp = 0.25
@@ -128,6 +129,7 @@ TEST(Descriptor, ParsesEveryField) {
   EXPECT_DOUBLE_EQ(s.physics.gravity_mps2[2], -9.8);
   EXPECT_EQ(s.physics.solver_iterations, 80);
   EXPECT_DOUBLE_EQ(s.physics.solver_residual_threshold, 1e-8);
+  EXPECT_DOUBLE_EQ(s.physics.solver_relaxation, 1.2);
   EXPECT_DOUBLE_EQ(s.physics.joint_erp, 0.3);
   EXPECT_DOUBLE_EQ(s.physics.contact_erp, 0.1);
   EXPECT_DOUBLE_EQ(s.physics.friction_erp, 0.25);
@@ -178,7 +180,7 @@ TEST(Descriptor, ParsesEveryField) {
   EXPECT_DOUBLE_EQ(pen.placement.half_size_m[1], 0.02);
   EXPECT_NEAR(pen.placement.yaw_rad[0], -30 * kDeg, 1e-12);
   EXPECT_EQ(pen.trials, 7);
-  EXPECT_EQ(pen.where.line, 61);
+  EXPECT_EQ(pen.where.line, 62);
   ASSERT_EQ(s.preshapes.size(), 1u);
   EXPECT_DOUBLE_EQ(s.preshapes[0].spread_rad, 0.1);
   EXPECT_DOUBLE_EQ(s.preshapes[0].inner_rad[2], 1.2);

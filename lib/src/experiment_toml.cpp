@@ -267,6 +267,7 @@ void readPhysics(TableReader& r, PhysicsSettings& p) {
   r.reals("gravity_mps2", p.gravity_mps2, -100.0, 100.0);
   r.integer("solver_iterations", p.solver_iterations, 1, 10000);
   r.real("solver_residual_threshold", p.solver_residual_threshold, 0.0, 1.0);
+  r.real("solver_relaxation", p.solver_relaxation, 0.1, 1.99);
   r.real("joint_erp", p.joint_erp, 0.0, 1.0);
   r.real("contact_erp", p.contact_erp, 0.0, 1.0);
   r.real("friction_erp", p.friction_erp, 0.0, 1.0);

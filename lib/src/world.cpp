@@ -322,6 +322,7 @@ World::World(const PhysicsSettings& settings, const MaterialTable& materials)
   btContactSolverInfo& info = w.world->getSolverInfo();
   info.m_numIterations = settings.solver_iterations;
   info.m_leastSquaresResidualThreshold = settings.solver_residual_threshold;
+  info.m_sor = settings.solver_relaxation;
   info.m_erp = settings.joint_erp;
   info.m_erp2 = settings.contact_erp;
   info.m_frictionERP = settings.friction_erp;

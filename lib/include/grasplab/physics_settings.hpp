@@ -14,6 +14,10 @@ struct PhysicsSettings {
   // --- Constraint solver (btMultiBodyConstraintSolver, sequential impulses)
   int solver_iterations = 50;                // iterations per step
   double solver_residual_threshold = 1e-7;   // stop early once the least-squares residual is below
+  // Successive over-relaxation of the contact rows (Bullet's m_sor): each row's impulse update is
+  // scaled by it. Converged, the solution is the same for any value in (0, 2); at the iteration
+  // cap it is not. 1: plain projected Gauss-Seidel, as GraspLab has always simulated.
+  double solver_relaxation = 1.0;
   double joint_erp = 0.2;                    // error reduction for joint limits and couplings
   double contact_erp = 0.08;                 // error reduction for contact penetration (erp2)
   double friction_erp = 0.2;                 // error reduction for friction anchors
