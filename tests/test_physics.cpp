@@ -112,6 +112,31 @@ TEST_P(ObjectPhysics, ContactForceWithTheTableIsItsWeightAtRestAndNoneInTheAir) 
   EXPECT_NEAR(mean_n, weight_n, 0.05 * weight_n) << GetParam() << " at rest";
 }
 
+// The solver's counts (World::solverWork, for benchmarks) follow the contacts: no contact rows
+// while a dropped cellphone (a box) falls, then a normal row per contact point with two friction
+// rows each once it rests, at least one sweep per solve, and the totals only ever grow.
+TEST(SolverWork, CountsRowsAndSweepsOnlyWhereThereIsSomethingToSolve) {
+  TableScene s = objectOnTable("cellphone", 0.05);
+  const SolverWork start = s.world->solverWork();
+  s.world->step(20);  // still in the air
+  const SolverWork falling = s.world->solverWork() - start;
+  EXPECT_EQ(falling.contact_rows, 0);
+  EXPECT_EQ(falling.friction_rows, 0);
+  s.world->step(2000);  // landed and at rest
+  const SolverWork before_rest = s.world->solverWork();
+  const int rest_steps = 100;
+  s.world->step(rest_steps);
+  const SolverWork resting = s.world->solverWork() - before_rest;
+  EXPECT_GE(resting.solves, rest_steps);
+  EXPECT_GE(resting.iterations, resting.solves);
+  EXPECT_LE(resting.iterations, resting.solves * s.world->settings().solver_iterations);
+  EXPECT_GE(resting.contact_rows, 3 * rest_steps);  // a box face on the table: three or four points
+  EXPECT_LE(resting.contact_rows, 4 * rest_steps);
+  EXPECT_EQ(resting.friction_rows, 2 * resting.contact_rows);
+  EXPECT_EQ(resting.rows(), resting.joint_rows + resting.contact_rows + resting.friction_rows + resting.friction_torque_rows);
+  EXPECT_GT(s.world->solverWork().iterations, before_rest.iterations);
+}
+
 INSTANTIATE_TEST_SUITE_P(AllObjects, ObjectPhysics, ::testing::ValuesIn(kObjects),
                          [](const ::testing::TestParamInfo<const char*>& info) { return std::string(info.param); });
 

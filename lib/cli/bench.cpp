@@ -4,7 +4,7 @@
 //      same worlds in the same states), as physics steps per second;
 //   2. GraspLab: the same steps with sensors, controllers and the running primitives;
 //   3. one full trial per object of the descriptor: wall time and real-time factor, overall and
-//      per primitive (phase_rtf);
+//      per primitive (phase_rtf), with Bullet's solver rows and sweeps per step (phase_solver);
 //   4. a study of N trials with -j 1 and -j 2: trials per minute and parallel efficiency;
 //   5. peak memory of one trial (a forked child runs it; its peak RSS above its start).
 #include <sys/resource.h>
@@ -110,6 +110,7 @@ Action addBench(CLI::App& app, const CommonOptions& common) {
     // held ones carry the most contact rows).
     std::vector<std::string> phase_order;
     std::map<std::string, std::pair<double, double>> phase_sim_wall_s;
+    std::map<std::string, SolverWork> phase_solver_work;  // Bullet's rows and sweeps per primitive
     for (const Condition& c : conditions) {
       const TrialRecord r = runTrial(study, c, 0);
       wall += r.wall_time_s;
@@ -124,6 +125,7 @@ Action addBench(CLI::App& app, const CommonOptions& common) {
         if (!phase_sim_wall_s.count(name)) phase_order.push_back(name);
         phase_sim_wall_s[name].first += sim_s;
         phase_sim_wall_s[name].second += wall_s;
+        if (i < r.step_solver_work.size()) phase_solver_work[name] += r.step_solver_work[i].second;
       }
       trials.push_back({{"condition", c.id}, {"outcome", r.outcome}, {"wall_s", r.wall_time_s}, {"sim_s", r.sim_time_s},
                         {"rtf", r.sim_time_s / r.wall_time_s}, {"bullet_share", r.physics_wall_time_s / r.wall_time_s},
@@ -133,6 +135,20 @@ Action addBench(CLI::App& app, const CommonOptions& common) {
     for (const std::string& name : phase_order) {
       const auto& [sim_s, wall_s] = phase_sim_wall_s[name];
       phase_rtf[name] = wall_s > 0.0 ? sim_s / wall_s : 0.0;
+    }
+    // Per primitive, per physics step: the solver's sweeps and rows (its cost is about their
+    // product, every row touching each degree of freedom of the bodies it couples).
+    nlohmann::json phase_solver = nlohmann::json::object();
+    for (const std::string& name : phase_order) {
+      const SolverWork& w = phase_solver_work[name];
+      const double physics_steps = phase_sim_wall_s[name].first / spec.physics.time_step_s;
+      const auto per_step = [&](std::int64_t n) { return physics_steps > 0.0 ? static_cast<double>(n) / physics_steps : 0.0; };
+      phase_solver[name] = {{"iterations_per_step", per_step(w.iterations)},
+                            {"rows_per_step", per_step(w.rows())},
+                            {"joint_rows_per_step", per_step(w.joint_rows)},
+                            {"contact_rows_per_step", per_step(w.contact_rows)},
+                            {"friction_rows_per_step", per_step(w.friction_rows)},
+                            {"friction_torque_rows_per_step", per_step(w.friction_torque_rows)}};
     }
     const double raw_steps_per_s = steps / physics;
     const double grasplab_steps_per_s = steps / wall;
@@ -155,6 +171,7 @@ Action addBench(CLI::App& app, const CommonOptions& common) {
                         {"overhead_ratio", wall / physics - 1.0},
                         {"trial_rtf", sim / wall},
                         {"phase_rtf", phase_rtf},
+                        {"phase_solver", phase_solver},
                         {"trials", trials},
                         {"trials_per_min_j1", tpm1},
                         {"trials_per_min_j2", tpm2},
@@ -178,6 +195,16 @@ Action addBench(CLI::App& app, const CommonOptions& common) {
     for (const std::string& name : phase_order)
       std::cout << "  " << std::left << std::setw(24) << name << std::right << " rtf " << phase_rtf[name].get<double>() << "  ("
                 << phase_sim_wall_s[name].first << " simulated s)\n";
+    std::cout << "Bullet's solver per physics step and primitive (iterations: Gauss-Seidel sweeps; rows: joints + contact normals + friction + rolling/spinning)\n";
+    for (const std::string& name : phase_order) {
+      const nlohmann::json& s = phase_solver[name];
+      std::cout << "  " << std::left << std::setw(24) << name << std::right << std::setprecision(1) << " iterations "
+                << s["iterations_per_step"].get<double>() << "  rows " << s["rows_per_step"].get<double>() << " ("
+                << s["joint_rows_per_step"].get<double>() << " + " << s["contact_rows_per_step"].get<double>() << " + "
+                << s["friction_rows_per_step"].get<double>() << " + " << s["friction_torque_rows_per_step"].get<double>()
+                << ")\n";
+    }
+    std::cout << std::setprecision(2);
     std::cout << "study -j 1             " << tpm1 << " trials/min\n"
               << "study -j 2             " << tpm2 << " trials/min (parallel efficiency " << 100.0 * tpm2 / (2.0 * tpm1) << " %)\n"
               << "one trial's peak RSS   " << memory_mb << " MB\n";

@@ -690,6 +690,7 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
     // check calls it a sim_error. The judge ends the primitive once it is below the table instead.
     auto fellOffTheTable = [&] { return riseOf() < -kFallenOffTheTableM; };
     const auto step_wall_start = std::chrono::steady_clock::now();
+    const SolverWork solver_work_start = world.solverWork();
     const PrimitiveOutcome o = runPrimitive(session, instance, step.spec.time_budget_s, [&](const grasplab_sensor_frame& f, const PrimitiveStep& s) {
       const GroundTruthContacts c = measureContactForces(world.bullet(), session.rig());
       rec.peak_fingertip_force_n = std::max(rec.peak_fingertip_force_n, c.peak_finger_force_n);
@@ -730,6 +731,7 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
     }, fellOffTheTable);
     rec.durations_s.emplace_back(name, o.duration_s);
     rec.step_wall_times_s.emplace_back(name, std::chrono::duration<double>(std::chrono::steady_clock::now() - step_wall_start).count());
+    rec.step_solver_work.emplace_back(name, world.solverWork() - solver_work_start);
     for (const auto& [k, v] : o.metrics) rec.metrics.emplace_back(name + "." + k, v);
     rec.state_hashes.emplace_back(world.time(), world.stateHash());
     if (step.spec.role == "landing") {

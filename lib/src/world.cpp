@@ -210,6 +210,34 @@ class PerPairConvexCreateFunc : public btConvexConvexAlgorithm::CreateFunc {
   int soft_iterations_;
 };
 
+// Bullet's multibody solver, counting its rows and sweeps (SolverWork). Counting only: every solve
+// is Bullet's own, bit for bit.
+class CountingSolver : public btMultiBodyConstraintSolver {
+ public:
+  btScalar solveGroupCacheFriendlySetup(btCollisionObject** bodies, int num_bodies, btPersistentManifold** manifolds,
+                                        int num_manifolds, btTypedConstraint** constraints, int num_constraints,
+                                        const btContactSolverInfo& info, btIDebugDraw* debug) override {
+    const btScalar r = btMultiBodyConstraintSolver::solveGroupCacheFriendlySetup(
+        bodies, num_bodies, manifolds, num_manifolds, constraints, num_constraints, info, debug);
+    ++work.solves;
+    work.joint_rows += m_multiBodyNonContactConstraints.size() + m_tmpSolverNonContactConstraintPool.size();
+    work.contact_rows += m_multiBodyNormalContactConstraints.size() + m_tmpSolverContactConstraintPool.size();
+    work.friction_rows += m_multiBodyFrictionContactConstraints.size() + m_tmpSolverContactFrictionConstraintPool.size();
+    work.friction_torque_rows += m_multiBodyTorsionalFrictionContactConstraints.size() +
+                                 m_multiBodySpinningFrictionContactConstraints.size() +
+                                 m_tmpSolverContactRollingFrictionConstraintPool.size();
+    return r;
+  }
+  btScalar solveSingleIteration(int iteration, btCollisionObject** bodies, int num_bodies, btPersistentManifold** manifolds,
+                                int num_manifolds, btTypedConstraint** constraints, int num_constraints,
+                                const btContactSolverInfo& info, btIDebugDraw* debug) override {
+    ++work.iterations;
+    return btMultiBodyConstraintSolver::solveSingleIteration(iteration, bodies, num_bodies, manifolds, num_manifolds,
+                                                             constraints, num_constraints, info, debug);
+  }
+  SolverWork work;
+};
+
 }  // namespace
 
 struct World::Impl {
@@ -225,7 +253,7 @@ struct World::Impl {
   std::unique_ptr<PerPairConvexCreateFunc> convex;
   std::unique_ptr<btCollisionDispatcher> dispatcher;
   std::unique_ptr<btDbvtBroadphase> broadphase;
-  std::unique_ptr<btMultiBodyConstraintSolver> solver;
+  std::unique_ptr<CountingSolver> solver;
   std::unique_ptr<ContactMaterialWorld> world;
   std::vector<std::unique_ptr<btCollisionShape>> shapes;
   std::vector<std::unique_ptr<btMultiBodyLinkCollider>> colliders;
@@ -314,7 +342,7 @@ World::World(const PhysicsSettings& settings, const MaterialTable& materials)
       w.dispatcher->registerCollisionCreateFunc(t0, t1, cylinder_box ? w.cylinder_box.get() : w.convex.get());
     }
   w.broadphase = std::make_unique<btDbvtBroadphase>();
-  w.solver = std::make_unique<btMultiBodyConstraintSolver>();
+  w.solver = std::make_unique<CountingSolver>();
   w.world = std::make_unique<ContactMaterialWorld>(w.dispatcher.get(), w.broadphase.get(), w.solver.get(),
                                                    w.configuration.get());
   w.world->pairs = w.pair_coefficients.get();
@@ -510,6 +538,8 @@ void World::step() {
   physics_wall_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   ++steps_;
 }
+
+const SolverWork& World::solverWork() const { return impl_->solver->work; }
 
 void World::step(int steps) {
   for (int i = 0; i < steps; ++i) step();

@@ -15,6 +15,7 @@
 #include "grasplab/materials.hpp"
 #include "grasplab/model.hpp"
 #include "grasplab/plugin_host.hpp"
+#include "grasplab/solver_work.hpp"
 
 namespace grasplab {
 
@@ -92,6 +93,7 @@ struct TrialRecord {
   std::string touch_order;              // e.g. "2,1,3" (fingers 1..3) from the landing's metrics
   std::vector<std::pair<std::string, double>> durations_s;  // per step, by plugin name
   std::vector<std::pair<std::string, double>> step_wall_times_s;  // per step, wall s (benchmarks; not stored)
+  std::vector<std::pair<std::string, SolverWork>> step_solver_work;  // per step, Bullet's solver rows and sweeps (benchmarks; not stored)
   std::vector<std::pair<std::string, double>> metrics;      // "plugin.metric" -> value
   std::vector<std::pair<std::string, double>> samples;      // what was drawn: placement, errors
   double sim_time_s = 0.0;

@@ -17,6 +17,7 @@
 #include "grasplab/materials.hpp"
 #include "grasplab/model.hpp"
 #include "grasplab/physics_settings.hpp"
+#include "grasplab/solver_work.hpp"
 
 class btMultiBody;
 class btMultiBodyConstraint;
@@ -130,6 +131,9 @@ class World {
   // Wall-clock seconds spent inside Bullet's stepSimulation so far (for benchmarks: the rest of a
   // trial's time is GraspLab's sensors, controllers and plugins).
   double physicsWallSeconds() const { return physics_wall_s_; }
+  // The constraint solver's rows and sweeps summed over every step so far (read it before and
+  // after a span of steps and subtract for that span's work).
+  const SolverWork& solverWork() const;
 
   // 64-bit FNV-1a hash of the bit patterns of every body's base pose and velocity and joint
   // positions and velocities: equal hashes mean bit-identical states.
