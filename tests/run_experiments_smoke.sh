@@ -26,6 +26,13 @@ if grep -q ": $row_outcome" "$tmp/trial.out" && [ -s "$tmp/trial0.csv" ]; then
 else
   echo "FAIL: grasplab trial gave: $(head -1 "$tmp/trial.out"), the study row says $row_outcome"; fail=1
 fi
+# The trace carries Bullet's solver work per physics step: iterations within the default cap of
+# 50, at least one while anything touches, and rows.
+if /usr/bin/python3 -c "import csv,sys; r=list(csv.DictReader(open(sys.argv[1]))); it=[float(x['solver_iterations']) for x in r]; rows=[float(x['solver_rows']) for x in r]; assert 0 < max(it) <= 50 and min(it) >= 0 and max(rows) > 0, (max(it), max(rows))" "$tmp/trial0.csv"; then
+  echo "ok: the trace's solver columns"
+else
+  echo "FAIL: the trace's solver columns"; fail=1
+fi
 # The plotting scripts draw the quickstart's results and trace, and refuse bad input with exit 2.
 scripts=$(cd "$experiments/../scripts" && pwd)
 for plot in "plot_study.py $tmp/quickstart --out $tmp/rates.png:$tmp/rates.png" \

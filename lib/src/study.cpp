@@ -390,7 +390,8 @@ TraceCsv::TraceCsv() {
           "broken_away_1,broken_away_2,broken_away_3,"
           "palm_height,object_x,object_y,object_z,object_qx,object_qy,object_qz,object_qw,object_elevation_deg,"
           "finger_motor_1,finger_motor_2,finger_motor_3,"
-          "palm_x,palm_y,palm_z,palm_qx,palm_qy,palm_qz,palm_qw,palm_tilt_deg,finger_force_1,finger_force_2,finger_force_3\n";
+          "palm_x,palm_y,palm_z,palm_qx,palm_qy,palm_qz,palm_qw,palm_tilt_deg,finger_force_1,finger_force_2,finger_force_3,"
+          "solver_iterations,solver_rows\n";
   out_ << std::setprecision(6);
 }
 
@@ -414,6 +415,7 @@ void TraceCsv::add(const TraceRow& r) {
   for (double v : r.palm_q) out_ << ',' << v;
   out_ << ',' << r.palm_tilt_deg;
   for (double v : r.finger_force) out_ << ',' << v;
+  out_ << ',' << r.solver_iterations << ',' << r.solver_rows;
   out_ << '\n';
 }
 

@@ -691,6 +691,8 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
     auto fellOffTheTable = [&] { return riseOf() < -kFallenOffTheTableM; };
     const auto step_wall_start = std::chrono::steady_clock::now();
     const SolverWork solver_work_start = world.solverWork();
+    SolverWork solver_work_at_row = solver_work_start;  // for the trace: the solver's work since its last row
+    std::int64_t steps_at_row = world.stepCount();
     const PrimitiveOutcome o = runPrimitive(session, instance, step.spec.time_budget_s, [&](const grasplab_sensor_frame& f, const PrimitiveStep& s) {
       const GroundTruthContacts c = measureContactForces(world.bullet(), session.rig());
       rec.peak_fingertip_force_n = std::max(rec.peak_fingertip_force_n, c.peak_finger_force_n);
@@ -727,6 +729,14 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
       const btQuaternion q = object.rootPose().getRotation();
       row.object_q[0] = q.x(), row.object_q[1] = q.y(), row.object_q[2] = q.z(), row.object_q[3] = q.w();
       row.object_elevation_deg = elevation(object.rootPose().getBasis() * long_axis, normal) * 180.0 / M_PI;
+      const SolverWork since_row = world.solverWork() - solver_work_at_row;
+      const std::int64_t steps_since_row = world.stepCount() - steps_at_row;
+      if (steps_since_row > 0) {
+        row.solver_iterations = static_cast<double>(since_row.iterations) / static_cast<double>(steps_since_row);
+        row.solver_rows = static_cast<double>(since_row.rows()) / static_cast<double>(steps_since_row);
+      }
+      solver_work_at_row = world.solverWork();
+      steps_at_row = world.stepCount();
       trace(row);
     }, fellOffTheTable);
     rec.durations_s.emplace_back(name, o.duration_s);

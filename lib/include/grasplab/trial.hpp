@@ -126,6 +126,11 @@ struct TraceRow {
   double palm_q[4]{0, 0, 0, 1};          // true palm orientation, world, quaternion x, y, z, w
   double palm_tilt_deg = 0.0;            // angle between the palm's approach axis (palm z) and the true
                                          // table's downward normal, deg (0 palm facing straight down)
+  // Bullet's constraint solver over the physics steps since the previous row, per step: its
+  // Gauss-Seidel iterations (at PhysicsSettings::solver_iterations the solve hit its cap rather
+  // than converging) and its rows (World::solverWork).
+  double solver_iterations = 0.0;
+  double solver_rows = 0.0;
 };
 using TraceSink = std::function<void(const TraceRow&)>;
 
