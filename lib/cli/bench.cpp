@@ -106,11 +106,14 @@ Action addBench(CLI::App& app, const CommonOptions& common) {
     nlohmann::json trials = nlohmann::json::array();
     double wall = 0.0, physics = 0.0, sim = 0.0;
     std::int64_t steps = 0;
-    // Per primitive, summed over the trials: simulated and wall seconds (the phases differ: the
-    // held ones carry the most contact rows).
+    // Per primitive, summed over the trials: simulated and wall seconds and Bullet's solver work
+    // (the phases differ: the held ones carry the most contact rows).
+    struct PhaseTotals {
+      double sim_s = 0.0, wall_s = 0.0;
+      SolverWork solver;
+    };
     std::vector<std::string> phase_order;
-    std::map<std::string, std::pair<double, double>> phase_sim_wall_s;
-    std::map<std::string, SolverWork> phase_solver_work;  // Bullet's rows and sweeps per primitive
+    std::map<std::string, PhaseTotals> phases;
     for (const Condition& c : conditions) {
       const TrialRecord r = runTrial(study, c, 0);
       wall += r.wall_time_s;
@@ -118,31 +121,31 @@ Action addBench(CLI::App& app, const CommonOptions& common) {
       sim += r.sim_time_s;
       steps += r.physics_steps;
       nlohmann::json trial_steps = nlohmann::json::array();
-      for (std::size_t i = 0; i < r.durations_s.size() && i < r.step_wall_times_s.size(); ++i) {
+      for (std::size_t i = 0; i < r.durations_s.size() && i < r.step_costs.size(); ++i) {
         const auto& [name, sim_s] = r.durations_s[i];
-        const double wall_s = r.step_wall_times_s[i].second;
-        trial_steps.push_back({{"step", name}, {"sim_s", sim_s}, {"wall_s", wall_s}, {"rtf", wall_s > 0.0 ? sim_s / wall_s : 0.0}});
-        if (!phase_sim_wall_s.count(name)) phase_order.push_back(name);
-        phase_sim_wall_s[name].first += sim_s;
-        phase_sim_wall_s[name].second += wall_s;
-        if (i < r.step_solver_work.size()) phase_solver_work[name] += r.step_solver_work[i].second;
+        const TrialRecord::StepCost& cost = r.step_costs[i];
+        trial_steps.push_back({{"step", name}, {"sim_s", sim_s}, {"wall_s", cost.wall_s}, {"rtf", cost.wall_s > 0.0 ? sim_s / cost.wall_s : 0.0}});
+        if (!phases.count(name)) phase_order.push_back(name);
+        PhaseTotals& phase = phases[name];
+        phase.sim_s += sim_s;
+        phase.wall_s += cost.wall_s;
+        phase.solver += cost.solver;
       }
       trials.push_back({{"condition", c.id}, {"outcome", r.outcome}, {"wall_s", r.wall_time_s}, {"sim_s", r.sim_time_s},
                         {"rtf", r.sim_time_s / r.wall_time_s}, {"bullet_share", r.physics_wall_time_s / r.wall_time_s},
                         {"steps", trial_steps}});
     }
+    // Per primitive: its real-time factor, and per physics step the solver's sweeps and rows (its
+    // cost is about their product, every row touching each degree of freedom of the bodies it
+    // couples).
     nlohmann::json phase_rtf = nlohmann::json::object();
-    for (const std::string& name : phase_order) {
-      const auto& [sim_s, wall_s] = phase_sim_wall_s[name];
-      phase_rtf[name] = wall_s > 0.0 ? sim_s / wall_s : 0.0;
-    }
-    // Per primitive, per physics step: the solver's sweeps and rows (its cost is about their
-    // product, every row touching each degree of freedom of the bodies it couples).
     nlohmann::json phase_solver = nlohmann::json::object();
     for (const std::string& name : phase_order) {
-      const SolverWork& w = phase_solver_work[name];
-      const double physics_steps = phase_sim_wall_s[name].first / spec.physics.time_step_s;
+      const PhaseTotals& phase = phases[name];
+      phase_rtf[name] = phase.wall_s > 0.0 ? phase.sim_s / phase.wall_s : 0.0;
+      const double physics_steps = phase.sim_s / spec.physics.time_step_s;
       const auto per_step = [&](std::int64_t n) { return physics_steps > 0.0 ? static_cast<double>(n) / physics_steps : 0.0; };
+      const SolverWork& w = phase.solver;
       phase_solver[name] = {{"iterations_per_step", per_step(w.iterations)},
                             {"rows_per_step", per_step(w.rows())},
                             {"joint_rows_per_step", per_step(w.joint_rows)},
@@ -194,7 +197,7 @@ Action addBench(CLI::App& app, const CommonOptions& common) {
     std::cout << "real-time factor per primitive (summed over those trials; simulated s / wall s)\n";
     for (const std::string& name : phase_order)
       std::cout << "  " << std::left << std::setw(24) << name << std::right << " rtf " << phase_rtf[name].get<double>() << "  ("
-                << phase_sim_wall_s[name].first << " simulated s)\n";
+                << phases[name].sim_s << " simulated s)\n";
     std::cout << "Bullet's solver per physics step and primitive (iterations: Gauss-Seidel sweeps; rows: joints + contact normals + friction + rolling/spinning)\n";
     for (const std::string& name : phase_order) {
       const nlohmann::json& s = phase_solver[name];

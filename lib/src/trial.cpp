@@ -729,19 +729,21 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
       const btQuaternion q = object.rootPose().getRotation();
       row.object_q[0] = q.x(), row.object_q[1] = q.y(), row.object_q[2] = q.z(), row.object_q[3] = q.w();
       row.object_elevation_deg = elevation(object.rootPose().getBasis() * long_axis, normal) * 180.0 / M_PI;
-      const SolverWork since_row = world.solverWork() - solver_work_at_row;
-      const std::int64_t steps_since_row = world.stepCount() - steps_at_row;
-      if (steps_since_row > 0) {
-        row.solver_iterations = static_cast<double>(since_row.iterations) / static_cast<double>(steps_since_row);
-        row.solver_rows = static_cast<double>(since_row.rows()) / static_cast<double>(steps_since_row);
+      const SolverWork work_now = world.solverWork();
+      const std::int64_t steps_now = world.stepCount();
+      if (steps_now > steps_at_row) {
+        const SolverWork since_row = work_now - solver_work_at_row;
+        const double steps_since_row = static_cast<double>(steps_now - steps_at_row);
+        row.solver_iterations = static_cast<double>(since_row.iterations) / steps_since_row;
+        row.solver_rows = static_cast<double>(since_row.rows()) / steps_since_row;
       }
-      solver_work_at_row = world.solverWork();
-      steps_at_row = world.stepCount();
+      solver_work_at_row = work_now;
+      steps_at_row = steps_now;
       trace(row);
     }, fellOffTheTable);
     rec.durations_s.emplace_back(name, o.duration_s);
-    rec.step_wall_times_s.emplace_back(name, std::chrono::duration<double>(std::chrono::steady_clock::now() - step_wall_start).count());
-    rec.step_solver_work.emplace_back(name, world.solverWork() - solver_work_start);
+    rec.step_costs.push_back({name, std::chrono::duration<double>(std::chrono::steady_clock::now() - step_wall_start).count(),
+                              world.solverWork() - solver_work_start});
     for (const auto& [k, v] : o.metrics) rec.metrics.emplace_back(name + "." + k, v);
     rec.state_hashes.emplace_back(world.time(), world.stateHash());
     if (step.spec.role == "landing") {

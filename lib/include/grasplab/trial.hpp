@@ -92,8 +92,13 @@ struct TrialRecord {
   double in_hand_rotation_rad = NAN;
   std::string touch_order;              // e.g. "2,1,3" (fingers 1..3) from the landing's metrics
   std::vector<std::pair<std::string, double>> durations_s;  // per step, by plugin name
-  std::vector<std::pair<std::string, double>> step_wall_times_s;  // per step, wall s (benchmarks; not stored)
-  std::vector<std::pair<std::string, SolverWork>> step_solver_work;  // per step, Bullet's solver rows and sweeps (benchmarks; not stored)
+  // Per step, what it cost (benchmarks; not stored): wall seconds and Bullet's solver rows and sweeps.
+  struct StepCost {
+    std::string step;  // plugin name
+    double wall_s = 0.0;
+    SolverWork solver;
+  };
+  std::vector<StepCost> step_costs;
   std::vector<std::pair<std::string, double>> metrics;      // "plugin.metric" -> value
   std::vector<std::pair<std::string, double>> samples;      // what was drawn: placement, errors
   double sim_time_s = 0.0;
