@@ -122,11 +122,12 @@ TEST(EnvelopAndLift, ThePipeIsEnclosedByTheFingersAndLifted) {
 
 // The release after landing, pinch and a 10 cm lift and 8 cm carry, for objects lifted at exact
 // pose, at several yaws (rad) on the table: within the 1 cm the issue asks for in every placement
-// since compliant_release 1.3.0 (the grip eases over 0.5 s instead of 1 s). Measured 2026-12-17
-// (session 19, the pads without rolling friction): Maglite 2.3 / 6.7 / 8.6 mm at yaw 0 / +0.4 /
-// -0.4, screwdriver 1.1 / 6.6 / 5.1 mm, cellphone 1.8 mm, pen 1.6 mm; with the pads' earlier
-// rolling friction 2.2 / 6.9 / 7.6, 8.8 / 8.8 / 1.7, 1.4 and 1.3 mm; earlier figures in
-// docs/measurement-history.md.
+// since compliant_release 1.3.0 (the grip eases over 0.5 s instead of 1 s). Measured 2026-12-23
+// (session 30, compliant_release 1.5.0, the hand held across the surface normal throughout):
+// Maglite 2.1 / 2.4 / 6.4 mm at yaw 0 / +0.4 / -0.4, screwdriver 2.4 / 2.0 / 2.4 mm, cellphone
+// 1.1 mm, pen 1.6 mm, the releases taking 8.1-21.6 s (the screwdriver at -0.4 the longest, past
+// 1.4.0's 20 s timeout); with 1.4.0 4.1 / 5.3 / 8.0, 4.6 / 2.9 / 1.6, 1.1 and 2.4 mm; earlier
+// figures in docs/measurement-history.md.
 struct ReleaseCase {
   const char* object;
   double yaw_rad;
@@ -150,14 +151,14 @@ TEST_P(CompliantRelease, PutsTheObjectBackWithin1cmLyingAsItLayWithoutOverload) 
   ASSERT_EQ(runPrimitive(*scene.session, *lift, 20.0).outcome, "succeeded");
   const btVector3 carried = scene.object->multibody().getBasePos();
   ASSERT_GT(carried.z() - com.z(), 0.08) << "the object should be in the hand";
-  const PrimitiveOutcome release = runPrimitive(*scene.session, *test::makePrimitive("compliant_release"), 20.0);
+  const PrimitiveOutcome release = runPrimitive(*scene.session, *test::makePrimitive("compliant_release"), 30.0);
   EXPECT_EQ(release.outcome, "succeeded") << release.reason;
   // Let it settle, then compare with where it was carried (horizontal) and how it lay.
   for (int i = 0; i < 250; ++i) scene.session->advance();
   const btVector3 placed = scene.object->multibody().getBasePos();
   const double moved = btVector3(placed.x() - carried.x(), placed.y() - carried.y(), 0).length();
   RecordProperty("placement_error_mm", std::to_string(moved * 1e3));
-  std::printf("%s yaw %.2f: placement error %.1f mm\n", c.object, c.yaw_rad, moved * 1e3);
+  std::printf("%s yaw %.2f: placement error %.1f mm, release %.1f s\n", c.object, c.yaw_rad, moved * 1e3, release.duration_s);
   EXPECT_LT(moved, kReleaseToleranceM) << "put down " << moved * 1e3 << " mm from where it was carried";
   EXPECT_NEAR(placed.z(), com.z(), 0.005) << "resting on the table again";
   const btVector3 axis1 = scene.object->rootPose().getBasis() * btVector3(1, 0, 0);

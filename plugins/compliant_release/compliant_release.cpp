@@ -27,7 +27,7 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
     using grasplab::plugin::real;
     grasplab::plugin::PrimitiveInfo i;
     i.name = "compliant_release";
-    i.version = "1.4.0";
+    i.version = "1.5.0";
     i.description = "Force-compliant release of a held object onto the support surface";
     i.parameters = {
         real("descend_speed_mps", 0.02, 0.001, 0.2, "m/s", "speed along the surface normal while looking for the surface"),
@@ -50,10 +50,13 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
         real("ease_steady_counts", 40.0, 1.0, 1000.0, "counts",
              "ease_backoff_radps: a finger's strain whose range over 0.1 s while its motor backs off is less than this holds steady (noise: 6 counts standard deviation, a range of about 30 over 50 readings)"),
         real("ease_max_s", 1.0, 0.0, 10.0, "s", "ease_backoff_radps: the easing ends this long after loosen_time_s even if a gauge never holds steady"),
+        grasplab::plugin::choice("lateral_hold", "descent,throughout", 1,
+                                 "where the hand is position-held across the surface normal: on the way down only (1.4.0), or also while the grip "
+                                 "eases, the fingers open and the hand retracts (README: 1.5.0)"),
         real("lateral_gain_per_s", 2.0, 0.0, 20.0, "1/s",
-             "on the way down the hand holds the point above which the release started: velocity across the surface normal per metre of drift"),
+             "the hand holds the point above which the release started (lateral_hold): velocity across the surface normal per metre of drift"),
         real("retract_m", 0.05, 0.0, 0.5, "m", "retreat along the surface normal after opening"),
-        real("timeout_s", 20.0, 0.1, 300.0, "s", "fails with timeout after this long"),
+        real("timeout_s", 30.0, 0.1, 300.0, "s", "fails with timeout after this long (a study step's time_budget_s may end it sooner)"),
     };
     for (auto& c : grasplab::plugin::complianceParameters()) i.parameters.push_back(c);
     i.sensor_channels = GRASPLAB_SENSE_WRIST_FT | GRASPLAB_SENSE_STRAIN | GRASPLAB_SENSE_JOINTS | GRASPLAB_SENSE_HAND_POSE | GRASPLAB_SENSE_PERCEPTION;
@@ -81,6 +84,7 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
     compliance_.configure(p);
     retract_ = p.get("retract_m");
     lateral_gain_ = p.get("lateral_gain_per_s");
+    hold_throughout_ = p.getInt("lateral_hold") == 1;
     timeout_ = p.get("timeout_s");
   }
 
@@ -128,17 +132,14 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
           break;
         }
         if ((palm - start_pos_).norm() > max_descent_) return grasplab::plugin::Status::failed("release_failed");
-        {
-          // On the way down the hand is position-held across the normal (the arm's velocity
-          // tracking under the carried load otherwise drifts: 14 mm over a 13 cm descent in a
-          // traced hammer release). Not once the fingers are on the surface, where their push
-          // moves the hand (Table I on 2026-12-16: 17 of 89 with the hold on the way down only, 14
-          // of 89 with it throughout).
-          Vec3 drift = palm - start_pos_;
-          drift -= up * drift.dot(up);
-          const Vec3 hold = palm_pose.linear().transpose() * (-lateral_gain_ * drift);
-          command.handTwist(descend_ * n + hold, Vec3::Zero());
-        }
+        // On the way down the hand is position-held across the normal (the arm's velocity
+        // tracking under the carried load otherwise drifts: 14 mm over a 13 cm descent in a
+        // traced hammer release), and by default (lateral_hold) in every phase after it: the hand
+        // complies only along the normal, as in the paper, and the fingertips' drag on the surface
+        // as they open no longer pushes it aside (3 cm in a traced screwdriver release, the last
+        // finger then rolling the handle 27 mm; Table I with 100 trials per object, 2026-12-23: 171
+        // of 250 placements within 1 cm against 147, README).
+        command.handTwist(descend_ * n + lateralHold(palm_pose, up), Vec3::Zero());
         break;
       case Phase::Loosen: {
         // The grip eases from the squeeze to a light press, so that an object held up in the
@@ -174,7 +175,7 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
           if (window_ends) window_start_s_ = frame.time();
         }
         command.fingerTargets(waypoint_);
-        command.handTwist(compliance_.velocity(contact_push_, loosen_deadband_, max_comply_) * n, Vec3::Zero());
+        command.handTwist(compliance_.velocity(contact_push_, loosen_deadband_, max_comply_) * n + heldAfterContact(palm_pose, up), Vec3::Zero());
         const bool easing_done = all_eased || frame.time() - contact_time_ >= loosen_time_ + ease_max_;
         if (s >= 1.0 && easing_done) {
           phase_ = Phase::Open;
@@ -197,7 +198,7 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
         // Comply with the surface: hold the push at its level when the opening started (F_d =
         // F - F_r'), neither pressing the object in nor lifting it while the fingers let go; a
         // curled fingertip that moves down as it opens pushes the hand up instead of jamming.
-        command.handTwist(compliance_.velocity(open_push_, open_deadband_, max_comply_) * n, Vec3::Zero());
+        command.handTwist(compliance_.velocity(open_push_, open_deadband_, max_comply_) * n + heldAfterContact(palm_pose, up), Vec3::Zero());
         if (all_open) {
           phase_ = Phase::Retract;
           retract_from_ = palm;
@@ -210,7 +211,7 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
           return grasplab::plugin::Status::succeeded().metric("surface_contact_time_s", contact_time_).metric("release_duration_s",
                                                                                                              frame.time());
         }
-        command.handTwist(-2.0 * descend_ * n, Vec3::Zero());
+        command.handTwist(-2.0 * descend_ * n + heldAfterContact(palm_pose, up), Vec3::Zero());
         break;
     }
     if (frame.time() > timeout_) return grasplab::plugin::Status::failed("timeout");
@@ -218,6 +219,18 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
   }
 
  private:
+  // Palm-frame velocity (m/s) back toward the line along the surface normal `up` (world) through
+  // the point above which the release started, across the normal only.
+  Vec3 lateralHold(const Eigen::Isometry3d& palm_pose, const Vec3& up) const {
+    Vec3 drift = palm_pose.translation() - start_pos_;
+    drift -= up * drift.dot(up);
+    return palm_pose.linear().transpose() * (-lateral_gain_ * drift);
+  }
+  // The same hold once the surface is found, with lateral_hold = "throughout"; otherwise none.
+  Vec3 heldAfterContact(const Eigen::Isometry3d& palm_pose, const Vec3& up) const {
+    return hold_throughout_ ? lateralHold(palm_pose, up) : Vec3::Zero();
+  }
+
   enum class Phase { Descend, Loosen, Open, Retract };
   Phase phase_ = Phase::Descend;
   double descend_ = 0.02, contact_ = 6.0, max_descent_ = 0.25, open_ = 0.8, step_ = 0.02;
@@ -227,7 +240,8 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
   std::array<bool, 3> eased_{};
   std::array<int, 3> strain_low_{}, strain_high_{};  // counts, the range over the current window
   std::array<double, 3> motor_mark_{};                 // rad, each motor at the window's start
-  double max_comply_ = 0.005, open_deadband_ = 2.0, contact_push_ = 0.0, open_push_ = 0.0, loosen_deadband_ = 8.0, retract_ = 0.05, lateral_gain_ = 2.0, timeout_ = 20, contact_time_ = -1;
+  double max_comply_ = 0.005, open_deadband_ = 2.0, contact_push_ = 0.0, open_push_ = 0.0, loosen_deadband_ = 8.0, retract_ = 0.05, lateral_gain_ = 2.0, timeout_ = 30, contact_time_ = -1;
+  bool hold_throughout_ = true;  // lateral_hold
   grasplab::plugin::ForceCompliance compliance_;
   Vec3 start_force_ = Vec3::Zero(), start_pos_ = Vec3::Zero(), retract_from_ = Vec3::Zero();
   std::array<double, 3> waypoint_{};
