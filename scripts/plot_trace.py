@@ -11,18 +11,9 @@ Runs with Debian's /usr/bin/python3 and python3-matplotlib.
 import argparse
 import csv
 import os
-import sys
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-
-def bad_input(message):
-    """Bad input: the message on stderr and exit code 2 (GraspLab's convention)."""
-    print(message, file=sys.stderr)
-    sys.exit(2)
+from plot_common import bad_input  # also selects matplotlib's Agg backend
+import matplotlib.pyplot as plt  # after plot_common: the backend is chosen first
 
 
 def load(path):

@@ -14,18 +14,9 @@ import argparse
 import csv
 import math
 import os
-import sys
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-
-
-def bad_input(message):
-    """Bad input: the message on stderr and exit code 2 (GraspLab's convention)."""
-    print(message, file=sys.stderr)
-    sys.exit(2)
+from plot_common import bad_input  # also selects matplotlib's Agg backend
+import matplotlib.pyplot as plt  # after plot_common: the backend is chosen first
 
 
 def wilson(k, n, z=1.959963984540054):

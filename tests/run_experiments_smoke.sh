@@ -33,6 +33,19 @@ if /usr/bin/python3 -c "import csv,sys; r=list(csv.DictReader(open(sys.argv[1]))
 else
   echo "FAIL: the trace's solver columns"; fail=1
 fi
+# Each finger's contact force from the object alone is part of its total (table and object), and
+# the quickstart's trial 0 grasps, so some finger touches the object.
+if /usr/bin/python3 -c "
+import csv,sys
+r=list(csv.DictReader(open(sys.argv[1])))
+k=(1,2,3)
+assert all(float(x[f'finger_object_force_{i}']) <= float(x[f'finger_force_{i}']) + 1e-9 for x in r for i in k)
+assert max(float(x[f'finger_object_force_{i}']) for x in r for i in k) > 0.05
+" "$tmp/trial0.csv"; then
+  echo "ok: the trace's finger_object_force columns"
+else
+  echo "FAIL: the trace's finger_object_force columns"; fail=1
+fi
 # The plotting scripts draw the quickstart's results and trace, and refuse bad input with exit 2.
 scripts=$(cd "$experiments/../scripts" && pwd)
 for plot in "plot_study.py $tmp/quickstart --out $tmp/rates.png:$tmp/rates.png" \

@@ -11,6 +11,8 @@
 #include <kdl/chainjnttojacsolver.hpp>
 #include <stdexcept>
 
+#include "rotation_angle.hpp"
+
 namespace grasplab {
 
 namespace {
@@ -36,7 +38,7 @@ btVector3 rotationError(const btMatrix3x3& reference, const btMatrix3x3& actual)
   btQuaternion q;
   (reference * actual.transpose()).getRotation(q);
   if (q.w() < 0) q = -q;
-  const double angle = 2.0 * std::atan2(btVector3(q.x(), q.y(), q.z()).length(), q.w());
+  const double angle = rotationAngle(q);
   const btVector3 axis(q.x(), q.y(), q.z());
   return axis.length() < 1e-15 ? btVector3(0, 0, 0) : axis.normalized() * angle;
 }

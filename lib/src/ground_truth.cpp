@@ -17,9 +17,10 @@ double normalForce(const btPersistentManifold& manifold, double dt) {
 }
 }  // namespace
 
-GroundTruthContacts measureContactForces(btMultiBodyDynamicsWorld& world, const HandArmRig& rig) {
+GroundTruthContacts measureContactForces(btMultiBodyDynamicsWorld& world, const HandArmRig& rig, const btMultiBody* object) {
   GroundTruthContacts out;
   out.finger_normal_force_n.assign(rig.fingers.size(), 0.0);
+  out.finger_object_force_n.assign(rig.fingers.size(), 0.0);
   const double dt = world.getSolverInfo().m_timeStep;
   btDispatcher* dispatcher = world.getDispatcher();
   for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
@@ -30,10 +31,15 @@ GroundTruthContacts measureContactForces(btMultiBodyDynamicsWorld& world, const 
     const bool b_robot = b && b->m_multiBody == rig.multibody;
     if (a_robot == b_robot) continue;  // self contact or not the robot
     const int link = a_robot ? a->m_link : b->m_link;
+    const auto* other = a_robot ? b : a;
+    const bool on_object = object && other && other->m_multiBody == object;
     const double force = normalForce(*manifold, dt);
     if (link == rig.tip_link) out.palm_normal_force_n += force;
     for (std::size_t f = 0; f < rig.fingers.size(); ++f)
-      if (link == rig.fingers[f].inner_link || link == rig.fingers[f].outer_link) out.finger_normal_force_n[f] += force;
+      if (link == rig.fingers[f].inner_link || link == rig.fingers[f].outer_link) {
+        out.finger_normal_force_n[f] += force;
+        if (on_object) out.finger_object_force_n[f] += force;
+      }
   }
   for (double f : out.finger_normal_force_n) out.peak_finger_force_n = std::max(out.peak_finger_force_n, f);
   return out;

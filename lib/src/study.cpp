@@ -391,7 +391,7 @@ TraceCsv::TraceCsv() {
           "palm_height,object_x,object_y,object_z,object_qx,object_qy,object_qz,object_qw,object_elevation_deg,"
           "finger_motor_1,finger_motor_2,finger_motor_3,"
           "palm_x,palm_y,palm_z,palm_qx,palm_qy,palm_qz,palm_qw,palm_tilt_deg,finger_force_1,finger_force_2,finger_force_3,"
-          "solver_iterations,solver_rows\n";
+          "solver_iterations,solver_rows,finger_object_force_1,finger_object_force_2,finger_object_force_3\n";
   out_ << std::setprecision(6);
 }
 
@@ -416,6 +416,7 @@ void TraceCsv::add(const TraceRow& r) {
   out_ << ',' << r.palm_tilt_deg;
   for (double v : r.finger_force) out_ << ',' << v;
   out_ << ',' << r.solver_iterations << ',' << r.solver_rows;
+  for (double v : r.finger_object_force) out_ << ',' << v;
   out_ << '\n';
 }
 

@@ -25,6 +25,7 @@
 #include "grasplab/scene.hpp"
 #include "grasplab/urdf_loader.hpp"
 #include "grasplab/world.hpp"
+#include "rotation_angle.hpp"
 
 namespace grasplab {
 
@@ -694,7 +695,7 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
     SolverWork solver_work_at_row = solver_work_start;  // for the trace: the solver's work since its last row
     std::int64_t steps_at_row = world.stepCount();
     const PrimitiveOutcome o = runPrimitive(session, instance, step.spec.time_budget_s, [&](const grasplab_sensor_frame& f, const PrimitiveStep& s) {
-      const GroundTruthContacts c = measureContactForces(world.bullet(), session.rig());
+      const GroundTruthContacts c = measureContactForces(world.bullet(), session.rig(), &object.multibody());
       rec.peak_fingertip_force_n = std::max(rec.peak_fingertip_force_n, c.peak_finger_force_n);
       rec.peak_wrist_force_n = std::max(rec.peak_wrist_force_n, (session.lastWrench().force - wrist_at_launch).length());
       max_rise = std::max(max_rise, riseOf());
@@ -706,6 +707,7 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
         row.wrist_force[i] = f.wrist_force_n[i];
         row.strain[i] = f.strain_counts[i];
         row.finger_force[i] = i < static_cast<int>(c.finger_normal_force_n.size()) ? c.finger_normal_force_n[static_cast<std::size_t>(i)] : 0.0;
+        row.finger_object_force[i] = i < static_cast<int>(c.finger_object_force_n.size()) ? c.finger_object_force_n[static_cast<std::size_t>(i)] : 0.0;
         row.contact[i] = row.finger_force[i] > kTouchingForceN;
         if (s.command.flags & GRASPLAB_COMMAND_HAND_TWIST) {
           row.hand_v[i] = s.command.twist_linear_mps[i];
@@ -783,9 +785,7 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
         return rec;
       }
       rec.object_rise_m = riseOf();
-      // The angle of the relative rotation, 2 atan2(|v|, |w|): no acos, so no NaN from rounding.
-      const btQuaternion turn = object_in_palm_before.inverse() * objectInPalm();
-      rec.in_hand_rotation_rad = 2.0 * std::atan2(btVector3(turn.x(), turn.y(), turn.z()).length(), std::fabs(turn.w()));
+      rec.in_hand_rotation_rad = rotationAngle(object_in_palm_before.inverse() * objectInPalm());
       const btVector3 palm_moved = session.truePalmPose().getOrigin() - palm_before;
       const btVector3 object_moved = comOf() - object_before;
       btVector3 lag = object_moved - palm_moved;

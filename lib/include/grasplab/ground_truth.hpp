@@ -16,13 +16,15 @@ namespace grasplab {
 
 struct GroundTruthContacts {
   std::vector<double> finger_normal_force_n;  // per finger: total normal force on its links, N
+  std::vector<double> finger_object_force_n;  // per finger: the part of it from `object` (0 without one), N
   double palm_normal_force_n = 0.0;           // on the tip (palm) link, N
   double peak_finger_force_n = 0.0;           // largest per-finger total
 };
 
 // Sums the normal forces of the last step's contacts on each finger's links (inner and outer)
-// and on the palm, against anything outside the robot.
-GroundTruthContacts measureContactForces(btMultiBodyDynamicsWorld& world, const HandArmRig& rig);
+// and on the palm, against anything outside the robot; with `object`, each finger's share from
+// it alone as well (what the finger does to the object, apart from its push on the table).
+GroundTruthContacts measureContactForces(btMultiBodyDynamicsWorld& world, const HandArmRig& rig, const btMultiBody* object = nullptr);
 
 // The total normal force of the last step's contacts between two multibodies (any of their
 // links), N; 0 when they do not touch.

@@ -117,6 +117,7 @@ struct TraceRow {
   int strain[3]{};                       // counts
   int contact[3]{};                      // ground truth: finger touches anything (0/1)
   double finger_force[3]{};              // ground truth: normal force on each finger's links, N
+  double finger_object_force[3]{};       // ground truth: the part of finger_force from the object, N
   double hand_v[3]{}, hand_w[3]{};       // commanded palm twist, m/s and rad/s
   double finger_q[3]{};                  // inner joint angles, rad
   double finger_target[3]{};             // finger motor targets, rad in inner-joint units
