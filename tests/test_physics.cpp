@@ -3,7 +3,9 @@
 
 #include <cmath>
 
+#include <BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
 #include <BulletDynamics/Featherstone/btMultiBody.h>
+#include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 
 #include "grasplab/ground_truth.hpp"
 #include "grasplab/scene.hpp"
@@ -175,7 +177,9 @@ TEST(Friction, BoxOnInclineHoldsBelowAndSlidesAboveTheFrictionAngle) {
 // every manifold point, so this is what decides how stiff a pad contact is. A cylinder of rubber
 // (soft: assets/materials.toml gives it a stiffness) or of wood lies on a disc (a cylinder-cylinder
 // pair: the cylinder-box pair has its own threshold).
-int firstContactPoints(int soft_iterations, const char* material) {
+// A rod of `material` lying on a fixed wooden plate, 0.5 mm into it, so that the first step
+// finds the contact.
+void addRodOnPlate(World& world, const char* material) {
   const std::string plate = R"(<robot name="plate"><link name="plate"><collision><origin xyz="0 0 -0.02"/>
     <geometry><cylinder radius="0.2" length="0.04"/></geometry></collision><contact><material name="wood"/></contact></link></robot>)";
   const std::string cylinder = std::string(R"(<robot name="rod"><link name="rod"><inertial><mass value="0.2"/>
@@ -183,13 +187,16 @@ int firstContactPoints(int soft_iterations, const char* material) {
     <collision><origin rpy="0 1.5707963 0"/><geometry><cylinder radius="0.01" length="0.1"/></geometry></collision>
     <contact><material name=")") + material + R"("/></contact></link></robot>)";
   const auto& opt = test::options();
-  PhysicsSettings settings;
-  settings.soft_contact_multipoint_iterations = soft_iterations;
-  World world(settings, opt.materials);
   world.addBody(loadUrdfString(plate, "plate", ".", opt), btTransform::getIdentity(), BodyOptions{"plate", true, false});
-  // Resting on the plate, 0.5 mm into it, so that the first step finds the contact.
   world.addBody(loadUrdfString(cylinder, "rod", ".", opt), btTransform(btQuaternion::getIdentity(), btVector3(0, 0, 0.0095)),
                 BodyOptions{"rod", false, true});
+}
+
+int firstContactPoints(int soft_iterations, const char* material) {
+  PhysicsSettings settings;
+  settings.soft_contact_multipoint_iterations = soft_iterations;
+  World world(settings, test::options().materials);
+  addRodOnPlate(world, material);
   world.step();
   return static_cast<int>(world.contacts().size());
 }
@@ -203,6 +210,41 @@ TEST(SoftContact, APadContactKeepsOnePointUnlessSoftPairsArePerturbed) {
   EXPECT_GE(rigid, 2) << "a rigid cylinder on a face is perturbed for several points whatever the soft setting";
   EXPECT_EQ(soft_single, 1) << "a soft pair with 0 perturbation iterations keeps one point";
   EXPECT_EQ(soft_perturbed, rigid) << "with the world's iterations a soft pair is perturbed like any other";
+}
+
+// PhysicsSettings::soft_contact_friction_anchors: the contacts of a soft (rubber) collider are
+// friction anchors, a rigid pair's are not, and without the setting none is.
+struct AnchorCount {
+  int points = 0, anchored = 0;
+};
+AnchorCount anchoredPoints(bool anchors, const char* material) {
+  PhysicsSettings settings;
+  settings.soft_contact_friction_anchors = anchors;
+  World world(settings, test::options().materials);
+  addRodOnPlate(world, material);
+  world.step(5);
+  AnchorCount n;
+  btDispatcher* dispatcher = world.bullet().getDispatcher();
+  for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
+    const btPersistentManifold* manifold = dispatcher->getManifoldByIndexInternal(m);
+    for (int k = 0; k < manifold->getNumContacts(); ++k) {
+      ++n.points;
+      if (manifold->getContactPoint(k).m_contactPointFlags & BT_CONTACT_FLAG_FRICTION_ANCHOR) ++n.anchored;
+    }
+  }
+  return n;
+}
+
+TEST(SoftContact, FrictionAnchorsOnlyOnSoftContactsAndOnlyWhenAsked) {
+  const AnchorCount soft_on = anchoredPoints(true, "rubber");
+  const AnchorCount rigid_on = anchoredPoints(true, "wood");
+  const AnchorCount soft_off = anchoredPoints(false, "rubber");
+  ASSERT_GT(soft_on.points, 0);
+  ASSERT_GT(rigid_on.points, 0);
+  ASSERT_GT(soft_off.points, 0);
+  EXPECT_EQ(soft_on.anchored, soft_on.points) << "every point of a rubber-on-wood contact is an anchor";
+  EXPECT_EQ(rigid_on.anchored, 0) << "a wood-on-wood contact is never one";
+  EXPECT_EQ(soft_off.anchored, 0) << "without the setting no contact is one";
 }
 
 TEST(Determinism, SameSceneTwiceGivesBitIdenticalStates) {

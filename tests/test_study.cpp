@@ -32,6 +32,7 @@ solver_relaxation = 1.2
 joint_erp = 0.3
 contact_erp = 0.1
 friction_erp = 0.25
+soft_contact_friction_anchors = true
 linear_slop_m = 2e-5
 warmstarting_factor = 0.2
 collision_margin_m = 0.002
@@ -133,6 +134,7 @@ TEST(Descriptor, ParsesEveryField) {
   EXPECT_DOUBLE_EQ(s.physics.joint_erp, 0.3);
   EXPECT_DOUBLE_EQ(s.physics.contact_erp, 0.1);
   EXPECT_DOUBLE_EQ(s.physics.friction_erp, 0.25);
+  EXPECT_TRUE(s.physics.soft_contact_friction_anchors);
   EXPECT_DOUBLE_EQ(s.physics.linear_slop_m, 2e-5);
   EXPECT_DOUBLE_EQ(s.physics.warmstarting_factor, 0.2);
   EXPECT_DOUBLE_EQ(s.physics.collision_margin_m, 0.002);
@@ -180,7 +182,7 @@ TEST(Descriptor, ParsesEveryField) {
   EXPECT_DOUBLE_EQ(pen.placement.half_size_m[1], 0.02);
   EXPECT_NEAR(pen.placement.yaw_rad[0], -30 * kDeg, 1e-12);
   EXPECT_EQ(pen.trials, 7);
-  EXPECT_EQ(pen.where.line, 62);
+  EXPECT_EQ(pen.where.line, 63);
   ASSERT_EQ(s.preshapes.size(), 1u);
   EXPECT_DOUBLE_EQ(s.preshapes[0].spread_rad, 0.1);
   EXPECT_DOUBLE_EQ(s.preshapes[0].inner_rad[2], 1.2);

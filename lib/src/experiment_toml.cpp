@@ -271,6 +271,7 @@ void readPhysics(TableReader& r, PhysicsSettings& p) {
   r.real("joint_erp", p.joint_erp, 0.0, 1.0);
   r.real("contact_erp", p.contact_erp, 0.0, 1.0);
   r.real("friction_erp", p.friction_erp, 0.0, 1.0);
+  r.boolean("soft_contact_friction_anchors", p.soft_contact_friction_anchors);
   r.real("linear_slop_m", p.linear_slop_m, 0.0, 0.01, "m");
   r.real("warmstarting_factor", p.warmstarting_factor, 0.0, 1.0);
   r.real("collision_margin_m", p.collision_margin_m, 0.0, 0.02, "m");

@@ -21,6 +21,18 @@ struct PhysicsSettings {
   double joint_erp = 0.2;                    // error reduction for joint limits and couplings
   double contact_erp = 0.08;                 // error reduction for contact penetration (erp2)
   double friction_erp = 0.2;                 // error reduction for friction anchors
+  // Friction anchors on soft contacts (Bullet's CF_HAS_FRICTION_ANCHOR on the colliders of
+  // links whose material has a contact stiffness: the rubber pads). A pad contact whose friction
+  // stays inside its cone then keeps its place on both bodies from step to step, and its friction
+  // rows also correct the slip accumulated between them (friction_erp per step), so a sticking
+  // pad sticks instead of creeping at the solver's iteration cap. Measured, not yet the default
+  // (docs/findings.md, "Session 31"): a held object turns in the grip a third to a half less;
+  // sticking tips on the table leave the landing's gauges under the strain threshold at its 6 N
+  // push, so the landing needs a firmer one (attractive_force_n 10: Table I with 100 trials per
+  // object 229 of 300 against 215). false: Bullet's default, velocity-level friction only, as
+  // GraspLab has always simulated. (On every collider, rigid ones too, an object resting on the
+  // table crept off it: not offered.)
+  bool soft_contact_friction_anchors = false;
   double linear_slop_m = 1e-5;               // m; penetration allowed before correction
   // Fraction of each contact's last impulse that starts the next step's solve (Bullet's
   // warm starting, applied to multibody contacts too). 0: every solve starts from zero, as
