@@ -700,14 +700,18 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
       rec.peak_wrist_force_n = std::max(rec.peak_wrist_force_n, (session.lastWrench().force - wrist_at_launch).length());
       max_rise = std::max(max_rise, riseOf());
       if (!trace) return;
+      // A hand with fewer than three fingers leaves the rest of a row's three columns at 0.
+      auto fingerValue = [](const std::vector<double>& per_finger, int i) {
+        return i < static_cast<int>(per_finger.size()) ? per_finger[static_cast<std::size_t>(i)] : 0.0;
+      };
       TraceRow row;
       row.t = world.time() - trace_t0;
       row.primitive = name.c_str();
       for (int i = 0; i < 3; ++i) {
         row.wrist_force[i] = f.wrist_force_n[i];
         row.strain[i] = f.strain_counts[i];
-        row.finger_force[i] = i < static_cast<int>(c.finger_normal_force_n.size()) ? c.finger_normal_force_n[static_cast<std::size_t>(i)] : 0.0;
-        row.finger_object_force[i] = i < static_cast<int>(c.finger_object_force_n.size()) ? c.finger_object_force_n[static_cast<std::size_t>(i)] : 0.0;
+        row.finger_force[i] = fingerValue(c.finger_normal_force_n, i);
+        row.finger_object_force[i] = fingerValue(c.finger_object_force_n, i);
         row.contact[i] = row.finger_force[i] > kTouchingForceN;
         if (s.command.flags & GRASPLAB_COMMAND_HAND_TWIST) {
           row.hand_v[i] = s.command.twist_linear_mps[i];
