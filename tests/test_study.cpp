@@ -32,7 +32,7 @@ solver_relaxation = 1.2
 joint_erp = 0.3
 contact_erp = 0.1
 friction_erp = 0.25
-soft_contact_friction_anchors = true
+soft_contact_friction_anchors = false
 linear_slop_m = 2e-5
 warmstarting_factor = 0.2
 collision_margin_m = 0.002
@@ -134,7 +134,7 @@ TEST(Descriptor, ParsesEveryField) {
   EXPECT_DOUBLE_EQ(s.physics.joint_erp, 0.3);
   EXPECT_DOUBLE_EQ(s.physics.contact_erp, 0.1);
   EXPECT_DOUBLE_EQ(s.physics.friction_erp, 0.25);
-  EXPECT_TRUE(s.physics.soft_contact_friction_anchors);
+  EXPECT_FALSE(s.physics.soft_contact_friction_anchors) << "the default is true: the descriptor's false must reach the settings";
   EXPECT_DOUBLE_EQ(s.physics.linear_slop_m, 2e-5);
   EXPECT_DOUBLE_EQ(s.physics.warmstarting_factor, 0.2);
   EXPECT_DOUBLE_EQ(s.physics.collision_margin_m, 0.002);

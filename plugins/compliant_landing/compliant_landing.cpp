@@ -28,14 +28,14 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
     using grasplab::plugin::real;
     grasplab::plugin::PrimitiveInfo i;
     i.name = "compliant_landing";
-    i.version = "1.0.0";
+    i.version = "1.1.0";
     i.description = "Force-compliant finger landing on the support surface (Algorithm 1)";
     i.parameters = {
         real("strain_threshold_counts", 50, 1, 2000, "counts", "finger contact when |S - S_ref| exceeds this (paper: 50)"),
         grasplab::plugin::integer("contact_debounce_cycles", 2, 1, 50, "cycles", "a contact must persist this many control cycles"),
         real("contact_release_fraction", 0.5, 0.0, 1.0, "", "a contact ends when |S - S_ref| falls below this fraction of the threshold"),
         grasplab::plugin::boolean("latch_contacts", true, "a finger once down counts as down (the force loop keeps it there)"),
-        real("attractive_force_n", 6.0, 0.0, 30.0, "N", "F_t: fingertip push the hand settles at; drives the approach in free space"),
+        real("attractive_force_n", 10.0, 0.0, 30.0, "N", "F_t: fingertip push the hand settles at; drives the approach in free space"),
         real("angular_speed_radps", 0.25, 0.0, 3.0, "rad/s", "rotation speed about the control axis"),
         real("timeout_s", 10.0, 0.1, 300.0, "s", "landing_timeout after this long"),
         real("settle_tolerance_n", 1.0, 0.0, 30.0, "N", "after the last touch: done once |f_n - F_t| stays below this"),

@@ -27,7 +27,7 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
     using grasplab::plugin::real;
     grasplab::plugin::PrimitiveInfo i;
     i.name = "compliant_release";
-    i.version = "1.5.0";
+    i.version = "1.6.0";
     i.description = "Force-compliant release of a held object onto the support surface";
     i.parameters = {
         real("descend_speed_mps", 0.02, 0.001, 0.2, "m/s", "speed along the surface normal while looking for the surface"),
@@ -53,7 +53,7 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
         grasplab::plugin::choice("lateral_hold", "descent,throughout", 1,
                                  "where the hand is position-held across the surface normal: on the way down only (1.4.0), or also while the grip "
                                  "eases, the fingers open and the hand retracts (README: 1.5.0)"),
-        real("lateral_gain_per_s", 2.0, 0.0, 20.0, "1/s",
+        real("lateral_gain_per_s", 5.0, 0.0, 20.0, "1/s",
              "the hand holds the point above which the release started (lateral_hold): velocity across the surface normal per metre of drift"),
         real("retract_m", 0.05, 0.0, 0.5, "m", "retreat along the surface normal after opening"),
         real("timeout_s", 30.0, 0.1, 300.0, "s", "fails with timeout after this long (a study step's time_budget_s may end it sooner)"),
@@ -240,7 +240,7 @@ class CompliantRelease final : public grasplab::plugin::Primitive {
   std::array<bool, 3> eased_{};
   std::array<int, 3> strain_low_{}, strain_high_{};  // counts, the range over the current window
   std::array<double, 3> motor_mark_{};                 // rad, each motor at the window's start
-  double max_comply_ = 0.005, open_deadband_ = 2.0, contact_push_ = 0.0, open_push_ = 0.0, loosen_deadband_ = 8.0, retract_ = 0.05, lateral_gain_ = 2.0, timeout_ = 30, contact_time_ = -1;
+  double max_comply_ = 0.005, open_deadband_ = 2.0, contact_push_ = 0.0, open_push_ = 0.0, loosen_deadband_ = 8.0, retract_ = 0.05, lateral_gain_ = 5.0, timeout_ = 30, contact_time_ = -1;
   bool hold_throughout_ = true;  // lateral_hold
   grasplab::plugin::ForceCompliance compliance_;
   Vec3 start_force_ = Vec3::Zero(), start_pos_ = Vec3::Zero(), retract_from_ = Vec3::Zero();

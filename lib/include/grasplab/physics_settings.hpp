@@ -25,14 +25,14 @@ struct PhysicsSettings {
   // links whose material has a contact stiffness: the rubber pads). A pad contact whose friction
   // stays inside its cone then keeps its place on both bodies from step to step, and its friction
   // rows also correct the slip accumulated between them (friction_erp per step), so a sticking
-  // pad sticks instead of creeping at the solver's iteration cap. Measured, not yet the default
-  // (docs/findings.md, "Session 31"): a held object turns in the grip a third to a half less;
-  // sticking tips on the table leave the landing's gauges under the strain threshold at its 6 N
-  // push, so the landing needs a firmer one (attractive_force_n 10: Table I with 100 trials per
-  // object 229 of 300 against 215). false: Bullet's default, velocity-level friction only, as
-  // GraspLab has always simulated. (On every collider, rigid ones too, an object resting on the
-  // table crept off it: not offered.)
-  bool soft_contact_friction_anchors = false;
+  // pad sticks instead of creeping at the solver's iteration cap. Default since 2026-12-24
+  // (docs/findings.md, "Session 31"; Table I with 100 trials per object 229 of 300 against 215
+  // without, a held object turns in the grip a third to a half less). With it, sticking tips on
+  // the table leave the gauges under the strain threshold at a 6 N landing push, so the landing's
+  // default F_t is 10 N (compliant_landing 1.1.0). false: velocity-level friction only (Bullet's
+  // default; GraspLab's until 2026-12-24). (On every collider, rigid ones too, an object resting
+  // on the table crept off it: not offered.)
+  bool soft_contact_friction_anchors = true;
   double linear_slop_m = 1e-5;               // m; penetration allowed before correction
   // Fraction of each contact's last impulse that starts the next step's solve (Bullet's
   // warm starting, applied to multibody contacts too). 0: every solve starts from zero, as
