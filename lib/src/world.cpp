@@ -461,7 +461,10 @@ Body& World::addBody(std::shared_ptr<const RobotModel> model_ptr, const btTransf
     if (is_static) col->setCollisionFlags(col->getCollisionFlags() | btCollisionObject::CF_STATIC_OBJECT);
     int group = 0, mask = 0;  // no pairs (a link without geometry)
     if (shape) {
-      if (settings_.soft_contact_friction_anchors && link.contact.contact_stiffness_npm > 0.0) col->setCollisionFlags(col->getCollisionFlags() | btCollisionObject::CF_HAS_FRICTION_ANCHOR);
+      // Friction anchors per collider, by the link's own material (PhysicsSettings): Bullet
+      // gives a new contact point the anchor when either collider has the flag.
+      const bool anchored = settings_.soft_contact_friction_anchors && link.contact.contact_stiffness_npm > 0.0;
+      if (anchored) col->setCollisionFlags(col->getCollisionFlags() | btCollisionObject::CF_HAS_FRICTION_ANCHOR);
       col->setFriction(link.contact.lateral_friction);
       col->setRollingFriction(link.contact.rolling_friction);
       col->setSpinningFriction(link.contact.spinning_friction);
