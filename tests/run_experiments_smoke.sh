@@ -20,7 +20,8 @@ for f in "$experiments"/*.toml; do
 done
 # `grasplab trial` re-runs one trial of a study with its own seed: the same outcome as its row.
 row_outcome=$(/usr/bin/python3 -c "import csv,sys; r=[x for x in csv.DictReader(open(sys.argv[1])) if x['trial']=='0']; print(r[0]['outcome'])" "$tmp/quickstart/trials.csv")
-"$grasplab" trial "$experiments/quickstart.toml" --condition 0 --trial 0 --trace "$tmp/trial0.csv" >"$tmp/trial.out" 2>&1
+"$grasplab" trial "$experiments/quickstart.toml" --condition 0 --trial 0 --trace "$tmp/trial0.csv" \
+  --contacts "$tmp/contacts0.csv" --contacts-period 0.1 >"$tmp/trial.out" 2>&1
 if grep -q ": $row_outcome" "$tmp/trial.out" && [ -s "$tmp/trial0.csv" ]; then
   echo "ok: grasplab trial reproduces trial 0 ($row_outcome) and writes its trace"
 else
@@ -45,6 +46,32 @@ assert max(float(x[f'finger_object_force_{i}']) for x in r for i in k) > 0.05
   echo "ok: the trace's finger_object_force columns"
 else
   echo "FAIL: the trace's finger_object_force columns"; fail=1
+fi
+# The outer link's force is part of its finger's; the contact file's points on the finger links
+# (against anything outside the robot) add up to the trace's finger forces at the same instants.
+if /usr/bin/python3 -c "
+import csv,sys,collections
+r=list(csv.DictReader(open(sys.argv[1])))
+k=(1,2,3)
+assert all(float(x[f'finger_outer_force_{i}']) <= float(x[f'finger_force_{i}']) + 1e-9 for x in r for i in k)
+assert max(float(x[f'finger_outer_force_{i}']) for x in r for i in k) > 0.05
+finger=collections.defaultdict(float); outer=collections.defaultdict(float)
+for c in csv.DictReader(open(sys.argv[2])):
+    if (c['body_a']=='robot')==(c['body_b']=='robot'): continue
+    link=c['link_a'] if c['body_a']=='robot' else c['link_b']
+    if '_finger' in link and (link.endswith('_inner') or link.endswith('_outer')):
+        finger[c['t']]+=float(c['normal_force_n'])
+        if link.endswith('_outer'): outer[c['t']]+=float(c['normal_force_n'])
+rows={x['t']:x for x in r}
+assert len(finger) > 10, len(finger)
+for t,f in finger.items():
+    x=rows[t]
+    assert abs(f-sum(float(x[f'finger_force_{i}']) for i in k)) < 1e-3*max(1,f), (t,f)
+    assert abs(outer[t]-sum(float(x[f'finger_outer_force_{i}']) for i in k)) < 1e-3*max(1,f), (t,outer[t])
+" "$tmp/trial0.csv" "$tmp/contacts0.csv"; then
+  echo "ok: the trace's finger_outer_force columns and the contact file agree"
+else
+  echo "FAIL: the trace's finger_outer_force columns or the contact file"; fail=1
 fi
 # The plotting scripts draw the quickstart's results and trace, and refuse bad input with exit 2.
 scripts=$(cd "$experiments/../scripts" && pwd)

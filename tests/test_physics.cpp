@@ -2,10 +2,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include <BulletCollision/CollisionDispatch/btCollisionDispatcher.h>
+#include <BulletCollision/CollisionShapes/btCollisionShape.h>
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
+#include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
 
 #include "grasplab/ground_truth.hpp"
 #include "grasplab/scene.hpp"
@@ -245,6 +248,59 @@ TEST(SoftContact, FrictionAnchorsOnlyOnSoftContactsAndOnlyWhenAsked) {
   EXPECT_EQ(soft_on.anchored, soft_on.points) << "every point of a rubber-on-wood contact is an anchor";
   EXPECT_EQ(rigid_on.anchored, 0) << "a wood-on-wood contact is never one";
   EXPECT_EQ(soft_off.anchored, 0) << "without the setting no contact is one";
+}
+
+// PhysicsSettings::capsule_colliders: URDF's way to write a capsule (a cylinder with a sphere of its
+// radius centred on each end face) collides as one capsule, whose contact normals all point away
+// from its segment. As three shapes the cylinder's flat end face lies inside the end sphere, and a
+// small ball pressed into the cap meets it: a contact along the axis, the inner face that caught a
+// screwdriver's 3 mm shaft in a finger joint (docs/findings.md, "Session 33").
+struct CapsuleProbe {
+  int shape_type = -1;
+  std::vector<ContactPoint> ball_contacts;  // normals on the ball's side, world
+};
+CapsuleProbe ballInCapsuleEnd(bool fuse, double sphere_offset_m = 0.0, const char* material = "aluminium") {
+  PhysicsSettings settings;
+  settings.capsule_colliders = fuse ? PhysicsSettings::CapsuleColliders::FusedOnRigidLinks : PhysicsSettings::CapsuleColliders::Parts;
+  World world(settings, test::options().materials);
+  char z_end[32];
+  std::snprintf(z_end, sizeof z_end, "%.9f", 0.025 + sphere_offset_m);
+  const std::string capsule = std::string(R"(<robot name="link"><link name="link">
+    <collision><geometry><cylinder radius="0.01" length="0.05"/></geometry></collision>
+    <collision><origin xyz="0 0 )") + z_end + R"("/><geometry><sphere radius="0.01"/></geometry></collision>
+    <collision><origin xyz="0 0 -0.025"/><geometry><sphere radius="0.01"/></geometry></collision>
+    <contact><material name=")" + std::string(material) + R"("/></contact></link></robot>)";
+  const std::string ball = R"(<robot name="ball"><link name="ball"><inertial><mass value="0.01"/>
+    <inertia ixx="1e-7" ixy="0" ixz="0" iyy="1e-7" iyz="0" izz="1e-7"/></inertial>
+    <collision><geometry><sphere radius="0.003"/></geometry></collision><contact><material name="plastic"/></contact></link></robot>)";
+  const auto& opt = test::options();
+  Body& link = world.addBody(loadUrdfString(capsule, "capsule", ".", opt), btTransform::getIdentity(), BodyOptions{"capsule", true, false});
+  // The ball's centre on the end face's plane, 5 mm off the axis: 8 mm into the end sphere.
+  Body& b = world.addBody(loadUrdfString(ball, "ball", ".", opt), btTransform(btQuaternion::getIdentity(), btVector3(0.005, 0, 0.025)),
+                          BodyOptions{"ball", false, true});
+  CapsuleProbe probe;
+  probe.shape_type = link.multibody().getBaseCollider()->getCollisionShape()->getShapeType();
+  probe.ball_contacts = world.penetrations(b.index(), 0.0);
+  return probe;
+}
+
+TEST(Capsules, ACylinderWithSpheresOnItsEndFacesCollidesAsOneCapsule) {
+  const CapsuleProbe fused = ballInCapsuleEnd(true);
+  EXPECT_EQ(fused.shape_type, CAPSULE_SHAPE_PROXYTYPE);
+  ASSERT_FALSE(fused.ball_contacts.empty());
+  for (const ContactPoint& c : fused.ball_contacts) {
+    EXPECT_LT(std::fabs(c.normal_on_b.z()), 0.05) << "the capsule's normal at its end sphere's equator is radial";
+    EXPECT_NEAR(c.distance_m, -0.008, 2e-4) << "8 mm into the cap";
+  }
+  const CapsuleProbe three = ballInCapsuleEnd(false);
+  EXPECT_EQ(three.shape_type, COMPOUND_SHAPE_PROXYTYPE);
+  bool axial = false;
+  for (const ContactPoint& c : three.ball_contacts) axial = axial || std::fabs(c.normal_on_b.z()) > 0.9;
+  EXPECT_TRUE(axial) << "as three shapes the cylinder's end face, inside the sphere, gives an axial contact";
+  // A sphere 0.1 mm off the end face's centre is not a capsule's end: the three stay three.
+  EXPECT_EQ(ballInCapsuleEnd(true, 1e-4).shape_type, COMPOUND_SHAPE_PROXYTYPE);
+  // fused_on_rigid_links leaves a soft (rubber) link's capsule in its three parts.
+  EXPECT_EQ(ballInCapsuleEnd(true, 0.0, "rubber").shape_type, COMPOUND_SHAPE_PROXYTYPE);
 }
 
 TEST(Determinism, SameSceneTwiceGivesBitIdenticalStates) {

@@ -33,6 +33,7 @@ joint_erp = 0.3
 contact_erp = 0.1
 friction_erp = 0.25
 soft_contact_friction_anchors = false
+capsule_colliders = "fused_on_rigid_links"
 linear_slop_m = 2e-5
 warmstarting_factor = 0.2
 collision_margin_m = 0.002
@@ -135,6 +136,7 @@ TEST(Descriptor, ParsesEveryField) {
   EXPECT_DOUBLE_EQ(s.physics.contact_erp, 0.1);
   EXPECT_DOUBLE_EQ(s.physics.friction_erp, 0.25);
   EXPECT_FALSE(s.physics.soft_contact_friction_anchors) << "the default is true: the descriptor's false must reach the settings";
+  EXPECT_EQ(s.physics.capsule_colliders, PhysicsSettings::CapsuleColliders::FusedOnRigidLinks);
   EXPECT_DOUBLE_EQ(s.physics.linear_slop_m, 2e-5);
   EXPECT_DOUBLE_EQ(s.physics.warmstarting_factor, 0.2);
   EXPECT_DOUBLE_EQ(s.physics.collision_margin_m, 0.002);
@@ -182,7 +184,7 @@ TEST(Descriptor, ParsesEveryField) {
   EXPECT_DOUBLE_EQ(pen.placement.half_size_m[1], 0.02);
   EXPECT_NEAR(pen.placement.yaw_rad[0], -30 * kDeg, 1e-12);
   EXPECT_EQ(pen.trials, 7);
-  EXPECT_EQ(pen.where.line, 63);
+  EXPECT_EQ(pen.where.line, 64);
   ASSERT_EQ(s.preshapes.size(), 1u);
   EXPECT_DOUBLE_EQ(s.preshapes[0].spread_rad, 0.1);
   EXPECT_DOUBLE_EQ(s.preshapes[0].inner_rad[2], 1.2);
@@ -240,6 +242,7 @@ TEST(Descriptor, EachKindOfErrorHasItsLineAndColumn) {
       {"[study]\nname = \"a\"\n[launch]\nhover_m = 7\n", 4, 11, "must be in [0, 0.5]"},        // out of range
       {"[study]\nname = \"a\"\n[launch]\nhover_m = nan\n", 4, 11, "must be finite"},           // NaN
       {"[study]\nname = \"a\"\n[physics]\ngravity_mps2 = [0, 0]\n", 4, 16, "array of 3"},      // wrong shape
+      {"[study]\nname = \"a\"\n[physics]\ncapsule_colliders = \"capsule\"\n", 4, 21, "\"parts\", \"fused_on_rigid_links\" or \"fused\""},  // not a choice
       {"[study]\nname = \"a\"\n[hand]\nclosing_speed_rads = 2\n", 4, 1, "did you mean 'closing_speed_radps'"},  // [hand]
       {"[study]\nname = \"a\"\n[perception.p]\nobject_yaw = { kind = \"ring\", min_deg = 9, max_deg = 5 }\n", 4, 14, "min must not exceed max"},
       {"[study]\nname = \"a\"\n[methods.m]\nsteps = [{ plugin = \"x\", role = \"lift\", budget = 3 }]\n", 4, 41, "steps[1].budget: unknown key"},
@@ -465,10 +468,11 @@ steps = [{ plugin = "compliant_landing", role = "landing" }]
   EXPECT_EQ(runStudy(study, o).trials_resumed, 1);  // the unchanged study still resumes
 }
 
-// The object's turn in the grip over the lift (ground truth, TrialRecord::in_hand_rotation_rad) is
-// recorded per trial and summarised per condition; a results folder written before the column
-// existed gains it when a run resumes into it, its old rows reading NaN.
-TEST(Study, InHandRotationIsMeasuredOverTheLiftAndOldFoldersGainItsColumn) {
+// The object's turn in the grip over the lift (ground truth, TrialRecord::in_hand_rotation_rad) and
+// the peak force on a finger's outer link (TrialRecord::peak_outer_link_force_n) are recorded per
+// trial and summarised per condition; a results folder written before the columns existed gains
+// them when a run resumes into it, its old rows reading NaN.
+TEST(Study, InHandRotationAndOuterLinkForceAreRecordedAndOldFoldersGainTheirColumns) {
   const CompiledStudy study = compiled(R"toml(
 [study]
 name = "turn"
@@ -493,6 +497,10 @@ steps = [{ plugin = "compliant_landing", role = "landing" }, { plugin = "complia
     if (r.outcome == "success") {
       EXPECT_LT(r.in_hand_rotation_rad, M_PI / 4) << r.trial_index;
     }
+    // The landing presses the fingertips (outer links) on the table; the outer link's force is a
+    // part of its finger's whole.
+    EXPECT_GT(r.peak_outer_link_force_n, 0.5) << r.trial_index;
+    EXPECT_LE(r.peak_outer_link_force_n, r.peak_fingertip_force_n + 1e-9) << r.trial_index;
   }
   const StudySummary summary = summarize(study, first);
   ASSERT_EQ(summary.conditions.size(), 1u);
@@ -501,13 +509,17 @@ steps = [{ plugin = "compliant_landing", role = "landing" }, { plugin = "complia
               0.5 * (first[0].in_hand_rotation_rad + first[1].in_hand_rotation_rad) * 180.0 / M_PI, 1e-9);
   EXPECT_NE(summaryJson(summary).find("\"in_hand_rotation_deg\""), std::string::npos);
   EXPECT_NE(trialsCsv(study, first).find(",in_hand_rotation_deg,"), std::string::npos);
+  EXPECT_EQ(summary.conditions[0].peak_outer_link_force_max_n, std::max(first[0].peak_outer_link_force_n, first[1].peak_outer_link_force_n));
+  EXPECT_NE(summaryJson(summary).find("\"peak_outer_link_force_n\""), std::string::npos);
+  EXPECT_NE(trialsCsv(study, first).find(",peak_outer_link_force_n\n"), std::string::npos);
 
-  // The folder as an earlier GraspLab wrote it: no in_hand_rotation_rad column, and trial 1 not run.
+  // The folder as an earlier GraspLab wrote it: neither column, and trial 1 not run.
   {
     sqlite3* db = nullptr;
     ASSERT_EQ(sqlite3_open((dir + "/results.sqlite").c_str(), &db), SQLITE_OK);
-    EXPECT_EQ(sqlite3_exec(db, "DELETE FROM trials WHERE trial_index = 1; ALTER TABLE trials DROP COLUMN in_hand_rotation_rad;", nullptr,
-                           nullptr, nullptr),
+    EXPECT_EQ(sqlite3_exec(db, "DELETE FROM trials WHERE trial_index = 1; ALTER TABLE trials DROP COLUMN in_hand_rotation_rad; "
+                           "ALTER TABLE trials DROP COLUMN peak_outer_link_force_n;",
+                           nullptr, nullptr, nullptr),
               SQLITE_OK)
         << sqlite3_errmsg(db);
     sqlite3_close(db);
@@ -515,6 +527,8 @@ steps = [{ plugin = "compliant_landing", role = "landing" }, { plugin = "complia
   const auto old_rows = readTrialRecords(dir);
   ASSERT_EQ(old_rows.size(), 1u);
   EXPECT_TRUE(std::isnan(old_rows[0].in_hand_rotation_rad));
+  EXPECT_TRUE(std::isnan(old_rows[0].peak_outer_link_force_n));
+  EXPECT_TRUE(std::isnan(summarize(study, old_rows).conditions[0].peak_outer_link_force_median_n));
   EXPECT_EQ(old_rows[0].final_state_hash, first[0].final_state_hash);
   StudyOptions o;
   o.out_dir = dir;
@@ -526,6 +540,8 @@ steps = [{ plugin = "compliant_landing", role = "landing" }, { plugin = "complia
   ASSERT_EQ(rows.size(), 2u);
   EXPECT_TRUE(std::isnan(rows[0].in_hand_rotation_rad));
   EXPECT_EQ(rows[1].in_hand_rotation_rad, first[1].in_hand_rotation_rad);  // the same trial, the same value
+  EXPECT_TRUE(std::isnan(rows[0].peak_outer_link_force_n));
+  EXPECT_EQ(rows[1].peak_outer_link_force_n, first[1].peak_outer_link_force_n);
   EXPECT_EQ(rows[1].final_state_hash, first[1].final_state_hash);
   EXPECT_EQ(resumed.summary.conditions[0].in_hand_rotation_trials, 1);
 }

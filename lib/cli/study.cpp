@@ -220,12 +220,18 @@ Action addTrial(CLI::App& app, const CommonOptions& common) {
   auto condition = std::make_shared<std::string>();
   auto trial = std::make_shared<int>(0);
   auto trace = std::make_shared<std::string>();
+  auto contacts = std::make_shared<std::string>();
+  auto contacts_period = std::make_shared<double>(0.01);
   app.add_option("file", cmd->file, "experiment descriptor (TOML)")->required();
   app.add_option("--condition", *condition, "condition id (as in trials.csv) or index (0-based)")->required();
   app.add_option("--trial", *trial, "trial index within the condition")->check(wholeNumberAtLeastZero());
   app.add_option("--trace", *trace, "write the trial's control-rate trace to this CSV file");
+  app.add_option("--contacts", *contacts, "write every contact point (ground truth) to this CSV file");
+  app.add_option("--contacts-period", *contacts_period, "seconds between the contact file's samples (0: every control cycle)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   app.add_option("--seed", cmd->seed, "study seed (overrides the descriptor)")->check(wholeNumberAtLeastZero());
-  return [cmd, condition, trial, trace, &common]() {
+  return [cmd, condition, trial, trace, contacts, contacts_period, &common]() {
     const ExperimentSpec spec = loadSpec(*cmd, common);
     const PluginRegistry plugins(PluginRegistry::defaultDirectories());
     const CompiledStudy study = compileStudy(spec, plugins);
@@ -239,17 +245,31 @@ Action addTrial(CLI::App& app, const CommonOptions& common) {
       throw InputError(SourceLocation{"--condition", 0, 0, ""}, "no condition '" + *condition + "'; the study has:" + ids);
     }
     TraceCsv csv;
-    const TrialRecord r = runTrial(study, *chosen, *trial, trace->empty() ? TraceSink{} : TraceSink([&csv](const TraceRow& row) { csv.add(row); }));
+    TraceContactsCsv contact_csv;
+    double next_contacts_t = 0.0;
+    TraceSink sink;
+    if (!trace->empty() || !contacts->empty())
+      sink = [&](const TraceRow& row) {
+        if (!trace->empty()) csv.add(row);
+        if (!contacts->empty() && row.t >= next_contacts_t - 1e-9) {
+          contact_csv.add(row);
+          next_contacts_t = row.t + *contacts_period;
+        }
+      };
+    const TrialRecord r = runTrial(study, *chosen, *trial, sink);
     if (!trace->empty()) csv.write(*trace);
+    if (!contacts->empty()) contact_csv.write(*contacts);
     std::cout << chosen->id << " trial " << r.trial_index << " (seed " << r.seed << "): " << r.outcome;
     if (!r.reason.empty()) std::cout << " (" << r.reason << ")";
-    std::cout << "\n  peak fingertip force " << r.peak_fingertip_force_n << " N, peak wrist force " << r.peak_wrist_force_n
+    std::cout << "\n  peak finger force " << r.peak_fingertip_force_n << " N (outer link " << r.peak_outer_link_force_n
+              << " N), peak wrist force " << r.peak_wrist_force_n
               << " N, object rise " << r.object_rise_m << " m, touch order " << (r.touch_order.empty() ? "-" : r.touch_order)
               << ", " << r.sim_time_s << " s simulated in " << r.wall_time_s << " s\n";
     for (const auto& [k, v] : r.samples) std::cout << "  sample " << k << " = " << v << "\n";
     for (const auto& [k, v] : r.durations_s) std::cout << "  step " << k << ": " << v << " s\n";
     for (const auto& [k, v] : r.metrics) std::cout << "  metric " << k << " = " << v << "\n";
     if (!trace->empty()) std::cout << "  trace: " << *trace << "\n";
+    if (!contacts->empty()) std::cout << "  contacts: " << *contacts << "\n";
     return r.outcome == "success" ? 0 : 1;
   };
 }

@@ -272,6 +272,13 @@ void readPhysics(TableReader& r, PhysicsSettings& p) {
   r.real("contact_erp", p.contact_erp, 0.0, 1.0);
   r.real("friction_erp", p.friction_erp, 0.0, 1.0);
   r.boolean("soft_contact_friction_anchors", p.soft_contact_friction_anchors);
+  std::string capsules;
+  if (r.has("capsule_colliders") &&
+      r.choice("capsule_colliders", capsules, {"parts", "fused_on_rigid_links", "fused"},
+               "must be \"parts\", \"fused_on_rigid_links\" or \"fused\""))
+    p.capsule_colliders = capsules == "fused"                  ? PhysicsSettings::CapsuleColliders::Fused
+                          : capsules == "fused_on_rigid_links" ? PhysicsSettings::CapsuleColliders::FusedOnRigidLinks
+                                                               : PhysicsSettings::CapsuleColliders::Parts;
   r.real("linear_slop_m", p.linear_slop_m, 0.0, 0.01, "m");
   r.real("warmstarting_factor", p.warmstarting_factor, 0.0, 1.0);
   r.real("collision_margin_m", p.collision_margin_m, 0.0, 0.02, "m");

@@ -21,6 +21,7 @@ GroundTruthContacts measureContactForces(btMultiBodyDynamicsWorld& world, const 
   GroundTruthContacts out;
   out.finger_normal_force_n.assign(rig.fingers.size(), 0.0);
   out.finger_object_force_n.assign(rig.fingers.size(), 0.0);
+  out.finger_outer_force_n.assign(rig.fingers.size(), 0.0);
   const double dt = world.getSolverInfo().m_timeStep;
   btDispatcher* dispatcher = world.getDispatcher();
   for (int m = 0; m < dispatcher->getNumManifolds(); ++m) {
@@ -39,9 +40,11 @@ GroundTruthContacts measureContactForces(btMultiBodyDynamicsWorld& world, const 
       if (link == rig.fingers[f].inner_link || link == rig.fingers[f].outer_link) {
         out.finger_normal_force_n[f] += force;
         if (on_object) out.finger_object_force_n[f] += force;
+        if (link == rig.fingers[f].outer_link) out.finger_outer_force_n[f] += force;
       }
   }
   for (double f : out.finger_normal_force_n) out.peak_finger_force_n = std::max(out.peak_finger_force_n, f);
+  for (double f : out.finger_outer_force_n) out.peak_outer_link_force_n = std::max(out.peak_outer_link_force_n, f);
   return out;
 }
 

@@ -97,7 +97,8 @@ CREATE TABLE IF NOT EXISTS trials (
 
 // Columns added after the first schema, with their types: a folder written before them gains them
 // when a run resumes into it (ALTER TABLE), and reads them as NULL when only read (a merge source).
-const std::vector<std::pair<std::string, std::string>> kAddedColumns = {{"in_hand_rotation_rad", "REAL"}};
+const std::vector<std::pair<std::string, std::string>> kAddedColumns = {{"in_hand_rotation_rad", "REAL"},
+                                                                        {"peak_outer_link_force_n", "REAL"}};
 // The columns of the first schema, in the order insertTrial binds and readRows reads them; the
 // added columns follow.
 const char* kFirstColumns =
@@ -151,7 +152,8 @@ void addMissingColumns(Database& db) {
 void insertTrial(Database& db, const TrialRecord& r) {
   Database::Statement st;
   db.prepare(st, std::string("INSERT INTO trials (") + kFirstColumns +
-                     ", in_hand_rotation_rad) VALUES (?1,?2,?3,?4,?5,?6,?7,?8,?9,?10,?11,?12,?13,?14,?15,?16,?17,?18,?19,?20,?21)");
+                     ", in_hand_rotation_rad, peak_outer_link_force_n) VALUES "
+                     "(?1,?2,?3,?4,?5,?6,?7,?8,?9,?10,?11,?12,?13,?14,?15,?16,?17,?18,?19,?20,?21,?22)");
   bindText(st.s, 1, r.condition_id);
   sqlite3_bind_int(st.s, 2, r.trial_index);
   bindText(st.s, 3, std::to_string(r.seed));
@@ -175,6 +177,7 @@ void insertTrial(Database& db, const TrialRecord& r) {
   bindReal(st.s, 19, r.wall_time_s);
   bindText(st.s, 20, hex64(r.final_state_hash));
   bindReal(st.s, 21, r.in_hand_rotation_rad);
+  bindReal(st.s, 22, r.peak_outer_link_force_n);
   // One statement in autocommit mode: the row is durable when sqlite3_step returns.
   if (sqlite3_step(st.s) != SQLITE_DONE) throw std::runtime_error(std::string("results database: ") + sqlite3_errmsg(db.handle()));
 }
@@ -212,6 +215,7 @@ std::vector<TrialRecord> readRows(Database& db) {
     r.wall_time_s = columnReal(st.s, 18);
     r.final_state_hash = std::stoull(columnText(st.s, 19), nullptr, 16);
     r.in_hand_rotation_rad = columnReal(st.s, 20);
+    r.peak_outer_link_force_n = columnReal(st.s, 21);
     out.push_back(std::move(r));
   }
   return out;
@@ -391,7 +395,8 @@ TraceCsv::TraceCsv() {
           "palm_height,object_x,object_y,object_z,object_qx,object_qy,object_qz,object_qw,object_elevation_deg,"
           "finger_motor_1,finger_motor_2,finger_motor_3,"
           "palm_x,palm_y,palm_z,palm_qx,palm_qy,palm_qz,palm_qw,palm_tilt_deg,finger_force_1,finger_force_2,finger_force_3,"
-          "solver_iterations,solver_rows,finger_object_force_1,finger_object_force_2,finger_object_force_3\n";
+          "solver_iterations,solver_rows,finger_object_force_1,finger_object_force_2,finger_object_force_3,"
+          "finger_outer_force_1,finger_outer_force_2,finger_outer_force_3,palm_force\n";
   out_ << std::setprecision(6);
 }
 
@@ -417,10 +422,32 @@ void TraceCsv::add(const TraceRow& r) {
   for (double v : r.finger_force) out_ << ',' << v;
   out_ << ',' << r.solver_iterations << ',' << r.solver_rows;
   for (double v : r.finger_object_force) out_ << ',' << v;
+  for (double v : r.finger_outer_force) out_ << ',' << v;
+  out_ << ',' << r.palm_force;
   out_ << '\n';
 }
 
 void TraceCsv::write(const std::string& path) const { writeFileAtomically(path, out_.str()); }
+
+TraceContactsCsv::TraceContactsCsv() {
+  out_ << "t,primitive,body_a,link_a,body_b,link_b,x,y,z,normal_x,normal_y,normal_z,a_link_x,a_link_y,a_link_z,"
+          "b_link_x,b_link_y,b_link_z,distance_m,normal_force_n\n";
+  out_ << std::setprecision(6);
+}
+
+void TraceContactsCsv::add(const TraceRow& r) {
+  if (!r.contacts) return;
+  for (const TraceContact& c : *r.contacts) {
+    out_ << r.t << ',' << r.primitive << ',' << c.body_a << ',' << c.link_a << ',' << c.body_b << ',' << c.link_b;
+    for (double v : c.position_world) out_ << ',' << v;
+    for (double v : c.normal_on_b) out_ << ',' << v;
+    for (double v : c.point_on_a_in_link) out_ << ',' << v;
+    for (double v : c.point_on_b_in_link) out_ << ',' << v;
+    out_ << ',' << c.distance_m << ',' << c.normal_force_n << '\n';
+  }
+}
+
+void TraceContactsCsv::write(const std::string& path) const { writeFileAtomically(path, out_.str()); }
 
 std::array<double, 2> wilsonInterval(int k, int n, double z) {
   if (n <= 0) return {0.0, 1.0};
@@ -439,13 +466,14 @@ StudySummary summarize(const CompiledStudy& study, const std::vector<TrialRecord
   for (const Condition& c : expandConditions(study)) {
     ConditionSummary cs;
     cs.condition = c;
-    std::vector<double> forces, turns_deg;
+    std::vector<double> forces, outer_forces, turns_deg;
     for (const TrialRecord& r : records) {
       if (r.condition_id != c.id || r.trial_index >= c.trials) continue;
       ++cs.trials;
       if (r.outcome == "success") ++cs.successes;
       else ++cs.failures[r.outcome];
       forces.push_back(r.peak_fingertip_force_n);
+      if (std::isfinite(r.peak_outer_link_force_n)) outer_forces.push_back(r.peak_outer_link_force_n);
       if (std::isfinite(r.in_hand_rotation_rad)) turns_deg.push_back(r.in_hand_rotation_rad * 180.0 / M_PI);
       cs.outcomes.push_back(TrialOutcome{r.trial_index, r.seed, r.outcome == "success"});
     }
@@ -455,6 +483,8 @@ StudySummary summarize(const CompiledStudy& study, const std::vector<TrialRecord
     cs.ci95 = wilsonInterval(cs.successes, cs.trials);
     cs.peak_fingertip_force_median_n = median(forces);
     cs.peak_fingertip_force_max_n = forces.empty() ? NAN : *std::max_element(forces.begin(), forces.end());
+    cs.peak_outer_link_force_median_n = median(outer_forces);
+    cs.peak_outer_link_force_max_n = outer_forces.empty() ? NAN : *std::max_element(outer_forces.begin(), outer_forces.end());
     cs.in_hand_rotation_trials = static_cast<int>(turns_deg.size());
     cs.in_hand_rotation_median_deg = median(turns_deg);
     s.conditions.push_back(std::move(cs));
@@ -490,6 +520,8 @@ std::string summaryJson(const StudySummary& summary) {
                                {"failures", failures},
                                {"peak_fingertip_force_n", {{"median", number(c.peak_fingertip_force_median_n)},
                                                            {"max", number(c.peak_fingertip_force_max_n)}}},
+                               {"peak_outer_link_force_n", {{"median", number(c.peak_outer_link_force_median_n)},
+                                                            {"max", number(c.peak_outer_link_force_max_n)}}},
                                {"in_hand_rotation_deg", {{"median", number(c.in_hand_rotation_median_deg)}, {"trials", c.in_hand_rotation_trials}}},
                                {"outcomes", outcomes}});
   }
@@ -502,7 +534,7 @@ std::string summaryTable(const StudySummary& summary) {
   const std::vector<std::string> shown = detail::varyingFactors(lists);  // only factors that vary
   std::vector<std::vector<std::string>> rows;
   std::vector<std::string> header = shown;
-  header.insert(header.end(), {"trials", "success", "95% CI", "peak tip force (median/max N)", "turn in hand (median deg)", "failures"});
+  header.insert(header.end(), {"trials", "success", "95% CI", "peak finger force (median/max N)", "outer link (median/max N)", "turn in hand (median deg)", "failures"});
   rows.push_back(header);
   for (const auto& c : summary.conditions) {
     std::vector<std::string> row;
@@ -510,11 +542,15 @@ std::string summaryTable(const StudySummary& summary) {
     std::ostringstream force;
     if (c.trials > 0) force << std::fixed << std::setprecision(1) << c.peak_fingertip_force_median_n << " / " << c.peak_fingertip_force_max_n;
     else force << "-";
+    std::ostringstream outer;
+    if (std::isfinite(c.peak_outer_link_force_median_n))
+      outer << std::fixed << std::setprecision(1) << c.peak_outer_link_force_median_n << " / " << c.peak_outer_link_force_max_n;
+    else outer << "-";
     row.push_back(std::to_string(c.trials) + (c.trials < c.condition.trials ? "/" + std::to_string(c.condition.trials) : ""));
     std::ostringstream turn;
     if (c.in_hand_rotation_trials > 0) turn << std::fixed << std::setprecision(1) << c.in_hand_rotation_median_deg;
     else turn << "-";
-    row.insert(row.end(), {detail::percent(c.success_rate), detail::percentInterval(c.ci95), force.str(), turn.str(), detail::failureList(c.failures)});
+    row.insert(row.end(), {detail::percent(c.success_rate), detail::percentInterval(c.ci95), force.str(), outer.str(), turn.str(), detail::failureList(c.failures)});
     rows.push_back(row);
   }
   return detail::alignedTable(rows);
@@ -527,7 +563,7 @@ std::string trialsCsv(const CompiledStudy& study, const std::vector<TrialRecord>
   s << std::setprecision(9);
   s << "condition,object,preshape,perception,method,trial,seed,outcome,failed_step,reason,peak_fingertip_force_n,"
        "peak_wrist_force_n,object_rise_m,transport_error_m,placement_error_m,placement_tilt_deg,in_hand_rotation_deg,touch_order,"
-       "sim_time_s,wall_time_s,final_state_hash\n";
+       "sim_time_s,wall_time_s,final_state_hash,peak_outer_link_force_n\n";
   auto quoted = [](const std::string& t) {
     std::string q = "\"";
     for (char ch : t) q += ch == '"' ? std::string("\"\"") : std::string(1, ch);
@@ -546,7 +582,8 @@ std::string trialsCsv(const CompiledStudy& study, const std::vector<TrialRecord>
     s << ',' << r.trial_index << ',' << r.seed << ',' << r.outcome << ',' << r.failed_step << ',' << quoted(r.reason) << ','
       << num(r.peak_fingertip_force_n) << ',' << num(r.peak_wrist_force_n) << ',' << num(r.object_rise_m) << ','
       << num(r.transport_error_m) << ',' << num(r.placement_error_m) << ',' << num(r.placement_tilt_rad * 180.0 / M_PI) << ','
-      << num(r.in_hand_rotation_rad * 180.0 / M_PI) << ',' << quoted(r.touch_order) << ',' << num(r.sim_time_s) << ',' << num(r.wall_time_s) << ',' << hex64(r.final_state_hash) << "\n";
+      << num(r.in_hand_rotation_rad * 180.0 / M_PI) << ',' << quoted(r.touch_order) << ',' << num(r.sim_time_s) << ',' << num(r.wall_time_s) << ',' << hex64(r.final_state_hash) << ','
+      << num(r.peak_outer_link_force_n) << "\n";
   }
   return s.str();
 }

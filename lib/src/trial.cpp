@@ -694,9 +694,11 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
     const SolverWork solver_work_start = world.solverWork();
     SolverWork solver_work_at_row = solver_work_start;  // for the trace: the solver's work since its last row
     std::int64_t steps_at_row = world.stepCount();
+    std::vector<TraceContact> trace_contacts;  // the rows' contacts (reused: no allocation per row)
     const PrimitiveOutcome o = runPrimitive(session, instance, step.spec.time_budget_s, [&](const grasplab_sensor_frame& f, const PrimitiveStep& s) {
       const GroundTruthContacts c = measureContactForces(world.bullet(), session.rig(), &object.multibody());
       rec.peak_fingertip_force_n = std::max(rec.peak_fingertip_force_n, c.peak_finger_force_n);
+      rec.peak_outer_link_force_n = std::max(rec.peak_outer_link_force_n, c.peak_outer_link_force_n);
       rec.peak_wrist_force_n = std::max(rec.peak_wrist_force_n, (session.lastWrench().force - wrist_at_launch).length());
       max_rise = std::max(max_rise, riseOf());
       if (!trace) return;
@@ -707,11 +709,13 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
       TraceRow row;
       row.t = world.time() - trace_t0;
       row.primitive = name.c_str();
+      row.palm_force = c.palm_normal_force_n;
       for (int i = 0; i < 3; ++i) {
         row.wrist_force[i] = f.wrist_force_n[i];
         row.strain[i] = f.strain_counts[i];
         row.finger_force[i] = fingerValue(c.finger_normal_force_n, i);
         row.finger_object_force[i] = fingerValue(c.finger_object_force_n, i);
+        row.finger_outer_force[i] = fingerValue(c.finger_outer_force_n, i);
         row.contact[i] = row.finger_force[i] > kTouchingForceN;
         if (s.command.flags & GRASPLAB_COMMAND_HAND_TWIST) {
           row.hand_v[i] = s.command.twist_linear_mps[i];
@@ -745,6 +749,25 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
       }
       solver_work_at_row = work_now;
       steps_at_row = steps_now;
+      trace_contacts.clear();
+      for (const ContactPoint& p : world.contacts()) {
+        const Body& a = world.body(p.body_a);
+        const Body& b = world.body(p.body_b);
+        TraceContact tc;
+        tc.body_a = a.name(), tc.body_b = b.name();
+        tc.link_a = a.model().links[static_cast<std::size_t>(p.link_a)].name;
+        tc.link_b = b.model().links[static_cast<std::size_t>(p.link_b)].name;
+        const btVector3 on_a = p.position_on_b + p.normal_on_b * p.distance_m;
+        const btVector3 a_local = a.linkPose(p.link_a).invXform(on_a), b_local = b.linkPose(p.link_b).invXform(p.position_on_b);
+        for (int i = 0; i < 3; ++i) {
+          tc.position_world[i] = p.position_on_b[i], tc.normal_on_b[i] = p.normal_on_b[i];
+          tc.point_on_a_in_link[i] = a_local[i], tc.point_on_b_in_link[i] = b_local[i];
+        }
+        tc.distance_m = p.distance_m;
+        tc.normal_force_n = p.normal_force_n;
+        trace_contacts.push_back(tc);
+      }
+      row.contacts = &trace_contacts;
       trace(row);
     }, fellOffTheTable);
     rec.durations_s.emplace_back(name, o.duration_s);

@@ -7,6 +7,7 @@
 #include <BulletCollision/CollisionDispatch/btConvexConvexAlgorithm.h>
 #include <BulletCollision/CollisionDispatch/btDefaultCollisionConfiguration.h>
 #include <BulletCollision/CollisionShapes/btBoxShape.h>
+#include <BulletCollision/CollisionShapes/btCapsuleShape.h>
 #include <BulletCollision/CollisionShapes/btCompoundShape.h>
 #include <BulletCollision/CollisionShapes/btConvexHullShape.h>
 #include <BulletCollision/CollisionShapes/btCylinderShape.h>
@@ -23,8 +24,10 @@
 
 #include <algorithm>
 #include <cmath>
-#include <map>
 #include <cstring>
+#include <map>
+#include <optional>
+#include <utility>
 
 #include "grasplab/error.hpp"
 
@@ -268,8 +271,36 @@ struct World::Impl {
     return shapes.back().get();
   }
   btCollisionShape* primitive(const CollisionShape& c);
-  btCollisionShape* linkShape(const Link& link);
+  btCollisionShape* linkShape(const Link& link, bool fuse_capsules);
 };
+
+namespace {
+
+// A cylinder of `link` whose two end faces each carry a sphere of the cylinder's radius, centred
+// on the face (URDF's way to write a capsule): the indices of the two spheres, or nothing.
+// Tolerances: 1 um on the radius and the centres (URDF files print about ten digits).
+std::optional<std::pair<std::size_t, std::size_t>> capsuleEnds(const Link& link, std::size_t cylinder,
+                                                                const std::vector<bool>& used) {
+  constexpr double kTolM = 1e-6;
+  const CollisionShape& c = link.collisions[cylinder];
+  const btVector3 axis = c.origin_in_link.getBasis().getColumn(2);
+  const btVector3 ends[2] = {c.origin_in_link.getOrigin() + axis * (0.5 * c.length_m),
+                             c.origin_in_link.getOrigin() - axis * (0.5 * c.length_m)};
+  std::optional<std::size_t> found[2];
+  for (std::size_t k = 0; k < link.collisions.size(); ++k) {
+    const CollisionShape& s = link.collisions[k];
+    if (used[k] || s.kind != ShapeKind::Sphere || std::fabs(s.radius_m - c.radius_m) > kTolM) continue;
+    for (int e = 0; e < 2; ++e)
+      if (!found[e] && (s.origin_in_link.getOrigin() - ends[e]).length() <= kTolM) {
+        found[e] = k;
+        break;
+      }
+  }
+  if (!found[0] || !found[1]) return std::nullopt;
+  return std::make_pair(*found[0], *found[1]);
+}
+
+}  // namespace
 
 btCollisionShape* World::Impl::primitive(const CollisionShape& c) {
   std::unique_ptr<btConvexInternalShape> s;
@@ -296,17 +327,33 @@ btCollisionShape* World::Impl::primitive(const CollisionShape& c) {
   return own(std::move(s));
 }
 
-btCollisionShape* World::Impl::linkShape(const Link& link) {
+btCollisionShape* World::Impl::linkShape(const Link& link, bool fuse_capsules) {
   if (link.collisions.empty()) return nullptr;
   const btTransform to_principal = link.inertial.principal_frame.inverse();
-  if (link.collisions.size() == 1) {
-    const btTransform local = to_principal * link.collisions[0].origin_in_link;
+  // The link's parts in its URDF frame: each primitive, or a capsule fused from three.
+  std::vector<std::pair<btTransform, btCollisionShape*>> parts;
+  std::vector<bool> used(link.collisions.size(), false);
+  if (fuse_capsules)
+    for (std::size_t k = 0; k < link.collisions.size(); ++k) {
+      const CollisionShape& c = link.collisions[k];
+      if (c.kind != ShapeKind::Cylinder || used[k]) continue;
+      if (const auto ends = capsuleEnds(link, k, used)) {
+        used[k] = used[ends->first] = used[ends->second] = true;
+        // A capsule is its segment swept by the radius, all of it Bullet's margin (its own
+        // setMargin does nothing), so its outer surface is the three primitives' exactly.
+        parts.emplace_back(c.origin_in_link, own(std::make_unique<btCapsuleShapeZ>(c.radius_m, c.length_m)));
+      }
+    }
+  for (std::size_t k = 0; k < link.collisions.size(); ++k)
+    if (!used[k]) parts.emplace_back(link.collisions[k].origin_in_link, primitive(link.collisions[k]));
+  if (parts.size() == 1) {
+    const btTransform local = to_principal * parts[0].first;
     const bool identity = local.getOrigin().length2() < 1e-24 &&
                           std::fabs(std::fabs(local.getRotation().getW()) - 1.0) < 1e-15;
-    if (identity) return primitive(link.collisions[0]);
+    if (identity) return parts[0].second;
   }
-  auto compound = std::make_unique<btCompoundShape>(true, static_cast<int>(link.collisions.size()));
-  for (const CollisionShape& c : link.collisions) compound->addChildShape(to_principal * c.origin_in_link, primitive(c));
+  auto compound = std::make_unique<btCompoundShape>(true, static_cast<int>(parts.size()));
+  for (const auto& [origin, shape] : parts) compound->addChildShape(to_principal * origin, shape);
   return own(std::move(compound));
 }
 
@@ -333,12 +380,15 @@ World::World(const PhysicsSettings& settings, const MaterialTable& materials)
   w.convex = std::make_unique<PerPairConvexCreateFunc>(w.convex_depth.get(), w.pair_coefficients.get(),
                                                        settings.convex_multipoint_iterations,
                                                        settings.convex_multipoint_min_points, soft_iterations);
-  const int convex_types[] = {SPHERE_SHAPE_PROXYTYPE, CYLINDER_SHAPE_PROXYTYPE, CONVEX_HULL_SHAPE_PROXYTYPE, BOX_SHAPE_PROXYTYPE};
+  const int convex_types[] = {SPHERE_SHAPE_PROXYTYPE, CYLINDER_SHAPE_PROXYTYPE, CONVEX_HULL_SHAPE_PROXYTYPE, BOX_SHAPE_PROXYTYPE,
+                              CAPSULE_SHAPE_PROXYTYPE};
   for (int t0 : convex_types)
     for (int t1 : convex_types) {
       if (t0 == t1 && (t0 == SPHERE_SHAPE_PROXYTYPE || t0 == BOX_SHAPE_PROXYTYPE)) continue;
-      const bool cylinder_box = (t0 == CYLINDER_SHAPE_PROXYTYPE && t1 == BOX_SHAPE_PROXYTYPE) ||
-                                (t0 == BOX_SHAPE_PROXYTYPE && t1 == CYLINDER_SHAPE_PROXYTYPE);
+      // A capsule's side on a face is a cylinder's: the same rule (PhysicsSettings).
+      const bool round = t0 == CYLINDER_SHAPE_PROXYTYPE || t0 == CAPSULE_SHAPE_PROXYTYPE;
+      const bool round_other = t1 == CYLINDER_SHAPE_PROXYTYPE || t1 == CAPSULE_SHAPE_PROXYTYPE;
+      const bool cylinder_box = (round && t1 == BOX_SHAPE_PROXYTYPE) || (t0 == BOX_SHAPE_PROXYTYPE && round_other);
       w.dispatcher->registerCollisionCreateFunc(t0, t1, cylinder_box ? w.cylinder_box.get() : w.convex.get());
     }
   w.broadphase = std::make_unique<btDbvtBroadphase>();
@@ -448,7 +498,10 @@ Body& World::addBody(std::shared_ptr<const RobotModel> model_ptr, const btTransf
   // Colliders.
   for (int i = 0; i <= num_links; ++i) {
     const Link& link = model.links[static_cast<std::size_t>(i)];
-    btCollisionShape* shape = w.linkShape(link);
+    const bool fuse = settings_.capsule_colliders == PhysicsSettings::CapsuleColliders::Fused ||
+                      (settings_.capsule_colliders == PhysicsSettings::CapsuleColliders::FusedOnRigidLinks &&
+                       link.contact.contact_stiffness_npm <= 0.0);
+    btCollisionShape* shape = w.linkShape(link, fuse);
     const int bl = Body::bulletLink(i);
     // A link without collision geometry still gets a collider, one with an empty shape that is
     // in no broadphase pair: Bullet solves a joint's constraints (its limit, mimic coupling,

@@ -50,7 +50,8 @@ struct PhysicsSettings {
   int max_hull_vertices = 256;
   int convex_multipoint_iterations = 3;      // perturbation iterations for multi-point contact
   int convex_multipoint_min_points = 3;      // (box and cylinder faces get several points)
-  // The same threshold for an implicit cylinder against a box (an object lying on a table top).
+  // The same threshold for an implicit cylinder or capsule against a box (an object lying on a
+  // table top, a finger link on it).
   // Perturbing a resting cylinder's contact for more points drives it to roll by itself (Bullet
   // 3.24: a Maglite turned 0.3 rad on the table rolled 0.27 m in 3 s with 3; with 2, one of 72
   // pose/yaw cases still rolled). With 1 the pair is perturbed only while it has no point yet
@@ -64,6 +65,25 @@ struct PhysicsSettings {
   // adopted as the default on 2026-12-17 (session 18): with it 4 of the 8 release test placements
   // and the shovel's envelop fail (BENCHMARKS.md). The default, 3, is what every pair gets.
   int soft_contact_multipoint_iterations = 3;
+  // URDF has no capsule, so a capsule is written as a cylinder with a sphere of its radius centred
+  // on each end face (the finger links, scripts/gen_assets.py). How the world collides such a
+  // triple of one link:
+  //   Parts: as the three shapes (GraspLab's geometry until 2026-12-24, the default). Their
+  //     union is the capsule, but the cylinder's flat end faces lie inside the end spheres, and
+  //     an object pressed into a sphere cap meets them: traced 2026-12-24, a screwdriver's 3 mm
+  //     shaft sunk 7 mm into a finger's inner-link end cap, held against that face by the outer
+  //     link (50-60 N each side) and carried off by that one finger (docs/findings.md, "Session
+  //     33": 13 of the screwdriver's 33 failures in Table I's 300 trials show it).
+  //   Fused: one exact capsule (btCapsuleShapeZ, the same surface to 1 um). A pad contact then
+  //     has one manifold (up to four points) instead of one per part it touches, and Bullet
+  //     applies a pad's stiffness per point: the pads are softer and hold with fewer points, and
+  //     Table I falls (the Maglite 62 of 100 against 97, measured 2026-12-24).
+  //   FusedOnRigidLinks: fused where the link has no contact stiffness (the fingers' aluminium
+  //     inner links, where the shaft was caught), in parts on the soft pads.
+  // Every other consumer of the model (the planner, inspect, mass properties) sees the three
+  // primitives, whose union is the capsule.
+  enum class CapsuleColliders { Parts, FusedOnRigidLinks, Fused };
+  CapsuleColliders capsule_colliders = CapsuleColliders::Parts;
 
   // --- Bodies
   double linear_damping = 0.0;               // 1/s; btMultiBody default 0.04 replaced on purpose

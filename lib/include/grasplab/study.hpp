@@ -4,8 +4,9 @@
 //
 // Output folder (StudyOptions::out_dir):
 //   results.sqlite   one row per trial + the descriptor, its SHA-256, GraspLab and plugin versions
-//   summary.json     per condition: trials, successes, rate, ci95, failures, peak fingertip force,
-//                    and each finished trial's index, seed and success (for paired comparisons)
+//   summary.json     per condition: trials, successes, rate, ci95, failures, peak finger and
+//                    outer-link forces, median in-hand turn, and each finished trial's index, seed
+//                    and success (for paired comparisons)
 //   trials.csv       one line per trial
 //   traces/*.csv     control-rate time series of the traced trials
 //   .lock            held while a run writes the folder; a second run refuses
@@ -71,8 +72,12 @@ struct ConditionSummary {
   double success_rate = 0.0;
   std::array<double, 2> ci95{0.0, 1.0};           // Wilson score interval
   std::map<std::string, int> failures;            // outcome -> count (success not included)
+  // Ground truth, N: TrialRecord::peak_fingertip_force_n (a finger's inner and outer links
+  // together) and peak_outer_link_force_n (the outer link alone; NAN when no trial recorded it).
   double peak_fingertip_force_median_n = 0.0;
   double peak_fingertip_force_max_n = 0.0;
+  double peak_outer_link_force_median_n = NAN;
+  double peak_outer_link_force_max_n = NAN;
   // Ground truth: the median of TrialRecord::in_hand_rotation_rad (in deg) over the trials that
   // reached the end of the lift's hold (NAN when none did), and how many did.
   double in_hand_rotation_median_deg = NAN;
@@ -120,6 +125,20 @@ std::string trialsCsv(const CompiledStudy& study, const std::vector<TrialRecord>
 class TraceCsv {
  public:
   TraceCsv();
+  void add(const TraceRow& row);
+  std::string text() const { return out_.str(); }
+  void write(const std::string& path) const;  // via a temporary file, then renamed
+
+ private:
+  std::ostringstream out_;
+};
+
+// The contact points of a trace's rows (TraceRow::contacts), one CSV line per point: the row's
+// time and primitive, the two bodies and links, the point in the world and in each link's frame,
+// the normal, the distance and the normal force (ground truth). Rows without contacts add nothing.
+class TraceContactsCsv {
+ public:
+  TraceContactsCsv();
   void add(const TraceRow& row);
   std::string text() const { return out_.str(); }
   void write(const std::string& path) const;  // via a temporary file, then renamed

@@ -7,6 +7,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -80,7 +81,13 @@ struct TrialRecord {
   std::string outcome;       // "success" or a failure class (see README)
   std::string reason;        // free text for failures
   std::string failed_step;   // plugin that ended the trial, "" when none
-  double peak_fingertip_force_n = 0.0;  // ground truth, largest per-finger normal force
+  // Ground truth, N: the largest per-finger normal force, summed over the finger's inner and outer
+  // links (the name is older than the split below: it is the whole finger's, not the tip's).
+  double peak_fingertip_force_n = 0.0;
+  // Ground truth, N: the largest normal force on any finger's outer (distal) link, the one the
+  // BH8-280's fingertip-force rating (15 N active) is about. NAN when read from results written
+  // before it was recorded (2026-12-24).
+  double peak_outer_link_force_n = 0.0;
   double peak_wrist_force_n = 0.0;      // |F - F_launch| of the wrist sensor reading
   double object_rise_m = 0.0;           // object centre-of-mass rise at the end of the lift (ground truth)
   double transport_error_m = NAN;       // horizontal lag of the object behind the carry
@@ -109,6 +116,19 @@ struct TrialRecord {
   std::vector<std::pair<double, std::uint64_t>> state_hashes;  // (world time, hash) at each step's end
 };
 
+// Ground truth, for traces: one contact point after the last physics step, between two bodies of
+// the world (World::contacts), with the bodies' and links' names (they live as long as the
+// trial's world, i.e. while the trace sink is called).
+struct TraceContact {
+  std::string_view body_a, link_a, body_b, link_b;  // body name in the world, model link name
+  double position_world[3]{};     // m, world: the point on b
+  double normal_on_b[3]{};        // unit, world, from b toward a
+  double point_on_a_in_link[3]{};  // m, the point on a in link_a's URDF frame
+  double point_on_b_in_link[3]{};  // m, the point on b in link_b's URDF frame
+  double distance_m = 0.0;        // m; negative when penetrating
+  double normal_force_n = 0.0;    // N, from the last step's normal impulse
+};
+
 // One control cycle, for traces. Commanded values in the palm frame; heights in the world.
 struct TraceRow {
   double t = 0.0;                        // s since the first primitive started
@@ -118,6 +138,8 @@ struct TraceRow {
   int contact[3]{};                      // ground truth: finger touches anything (0/1)
   double finger_force[3]{};              // ground truth: normal force on each finger's links, N
   double finger_object_force[3]{};       // ground truth: the part of finger_force from the object, N
+  double finger_outer_force[3]{};        // ground truth: the part of finger_force on the outer (distal) link, N
+  double palm_force = 0.0;               // ground truth: normal force on the palm link, N
   double hand_v[3]{}, hand_w[3]{};       // commanded palm twist, m/s and rad/s
   double finger_q[3]{};                  // inner joint angles, rad
   double finger_target[3]{};             // finger motor targets, rad in inner-joint units
@@ -137,6 +159,7 @@ struct TraceRow {
   // than converging) and its rows (World::solverWork).
   double solver_iterations = 0.0;
   double solver_rows = 0.0;
+  const std::vector<TraceContact>* contacts = nullptr;  // ground truth: every contact point now
 };
 using TraceSink = std::function<void(const TraceRow&)>;
 
