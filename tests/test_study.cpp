@@ -33,7 +33,7 @@ joint_erp = 0.3
 contact_erp = 0.1
 friction_erp = 0.25
 soft_contact_friction_anchors = false
-capsule_colliders = "fused_on_rigid_links"
+capsule_colliders = "fused"
 linear_slop_m = 2e-5
 warmstarting_factor = 0.2
 collision_margin_m = 0.002
@@ -136,7 +136,7 @@ TEST(Descriptor, ParsesEveryField) {
   EXPECT_DOUBLE_EQ(s.physics.contact_erp, 0.1);
   EXPECT_DOUBLE_EQ(s.physics.friction_erp, 0.25);
   EXPECT_FALSE(s.physics.soft_contact_friction_anchors) << "the default is true: the descriptor's false must reach the settings";
-  EXPECT_EQ(s.physics.capsule_colliders, PhysicsSettings::CapsuleColliders::FusedOnRigidLinks);
+  EXPECT_EQ(s.physics.capsule_colliders, PhysicsSettings::CapsuleColliders::Fused);
   EXPECT_DOUBLE_EQ(s.physics.linear_slop_m, 2e-5);
   EXPECT_DOUBLE_EQ(s.physics.warmstarting_factor, 0.2);
   EXPECT_DOUBLE_EQ(s.physics.collision_margin_m, 0.002);

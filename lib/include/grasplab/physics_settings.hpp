@@ -68,7 +68,7 @@ struct PhysicsSettings {
   // URDF has no capsule, so a capsule is written as a cylinder with a sphere of its radius centred
   // on each end face (the finger links, scripts/gen_assets.py). How the world collides such a
   // triple of one link:
-  //   Parts: as the three shapes (GraspLab's geometry until 2026-12-24, the default). Their
+  //   Parts: as the three shapes (GraspLab's geometry until 2026-12-24, session 33). Their
   //     union is the capsule, but the cylinder's flat end faces lie inside the end spheres, and
   //     an object pressed into a sphere cap meets them: traced 2026-12-24, a screwdriver's 3 mm
   //     shaft sunk 7 mm into a finger's inner-link end cap, held against that face by the outer
@@ -78,12 +78,14 @@ struct PhysicsSettings {
   //     has one manifold (up to four points) instead of one per part it touches, and Bullet
   //     applies a pad's stiffness per point: the pads are softer and hold with fewer points, and
   //     Table I falls (the Maglite 62 of 100 against 97, measured 2026-12-24).
-  //   FusedOnRigidLinks: fused where the link has no contact stiffness (the fingers' aluminium
-  //     inner links, where the shaft was caught), in parts on the soft pads.
+  //   FusedOnRigidLinks (the default since 2026-12-24): fused where the link has no contact
+  //     stiffness (the fingers' aluminium inner links, where the shaft was caught), in parts on
+  //     the soft pads, whose per-point stiffness keeps the behaviour every pad study measured.
+  //     Table I 225 of 300 against 230 with parts (paired +14 / -19), no finger above 70 N.
   // Every other consumer of the model (the planner, inspect, mass properties) sees the three
   // primitives, whose union is the capsule.
   enum class CapsuleColliders { Parts, FusedOnRigidLinks, Fused };
-  CapsuleColliders capsule_colliders = CapsuleColliders::Parts;
+  CapsuleColliders capsule_colliders = CapsuleColliders::FusedOnRigidLinks;
 
   // --- Bodies
   double linear_damping = 0.0;               // 1/s; btMultiBody default 0.04 replaced on purpose
