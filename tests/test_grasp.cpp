@@ -123,11 +123,12 @@ TEST(EnvelopAndLift, ThePipeIsEnclosedByTheFingersAndLifted) {
 // The release after landing, pinch and a 10 cm lift and 8 cm carry, for objects lifted at exact
 // pose, at several yaws (rad) on the table: within the 1 cm the issue asks for in every placement
 // since compliant_release 1.3.0 (the grip eases over 0.5 s instead of 1 s). Measured 2026-12-24
-// (session 32, compliant_release 1.6.0, the pads' friction anchors, the landing's 10 N): Maglite
-// 4.4 / 8.4 / 7.1 mm at yaw 0 / +0.4 / -0.4, screwdriver 0.6 / 0.9 / 6.8 mm, cellphone 0.9 mm,
-// pen 1.2 mm, the releases taking 7.4-14.4 s; with 1.5.0's hold (2/s) the screwdriver at +0.4 was
-// 28.6 mm (plugins/compliant_release/README.md, 1.6.0). Earlier figures in
-// docs/measurement-history.md.
+// (session 33, the fingers' inner links as exact capsules): Maglite 4.7 / 5.6 / 6.2 mm at yaw 0 /
+// +0.4 / -0.4, screwdriver 9.7 / 4.4 / 3.6 mm, cellphone 0.8 mm, pen 0.1 mm, the releases taking
+// 7.4-16.4 s. Session 32 (compliant_release 1.6.0, the pads' friction anchors, the landing's 10 N,
+// the three-part links): Maglite 4.4 / 8.4 / 7.1, screwdriver 0.6 / 0.9 / 6.8, cellphone 0.9, pen
+// 1.2 mm; with 1.5.0's hold (2/s) the screwdriver at +0.4 was 28.6 mm
+// (plugins/compliant_release/README.md, 1.6.0). Earlier figures in docs/measurement-history.md.
 struct ReleaseCase {
   const char* object;
   double yaw_rad;
