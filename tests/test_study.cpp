@@ -357,6 +357,33 @@ TEST(Study, FactorsAreCrossedAndSeedsIgnoreTheMethod) {
   EXPECT_NE(trialSeed(study, conditions[0], 1), trialSeed(study, conditions[4], 1));  // object
 }
 
+// The contact file: one line per contact point of a row, with the row's time and primitive; a
+// row without contacts adds nothing.
+TEST(Study, TheContactFileHasALinePerContactPoint) {
+  TraceContact c;
+  c.body_a = "robot", c.link_a = "bh_finger3_outer", c.body_b = "screwdriver", c.link_b = "screwdriver";
+  c.position_world[0] = 0.5, c.normal_on_b[2] = 1.0, c.point_on_b_in_link[0] = 0.127, c.distance_m = -0.005, c.normal_force_n = 16.5;
+  const std::vector<TraceContact> two{c, c};
+  TraceRow row;
+  row.t = 3.5;
+  row.primitive = "compliant_grasp";
+  row.contacts = &two;
+  TraceContactsCsv csv;
+  csv.add(row);
+  TraceRow empty;  // no contacts
+  csv.add(empty);
+  std::istringstream text(csv.text());
+  std::string header, line;
+  std::getline(text, header);
+  EXPECT_EQ(header.rfind("t,primitive,body_a,link_a,body_b,link_b,x,y,z,normal_x,normal_y,normal_z,", 0), 0u) << header;
+  int lines = 0;
+  while (std::getline(text, line)) {
+    ++lines;
+    EXPECT_EQ(line, "3.5,compliant_grasp,robot,bh_finger3_outer,screwdriver,screwdriver,0.5,0,0,0,0,1,0,0,0,0.127,0,0,-0.005,16.5");
+  }
+  EXPECT_EQ(lines, 2);
+}
+
 TEST(Study, WilsonIntervalMatchesHandComputedValues) {
   // 9 of 10: centre (0.9 + 1.92/20)/(1 + 3.84/10) = 0.7196, half width 0.2323 (z = 1.96).
   const auto ci = wilsonInterval(9, 10);
