@@ -367,7 +367,7 @@ TEST(Study, TheContactFileHasALinePerContactPoint) {
   TraceRow row;
   row.t = 3.5;
   row.primitive = "compliant_grasp";
-  row.contacts = &two;
+  row.contacts = [&two]() -> const std::vector<TraceContact>& { return two; };
   TraceContactsCsv csv;
   csv.add(row);
   TraceRow empty;  // no contacts

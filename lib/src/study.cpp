@@ -427,7 +427,7 @@ void TraceCsv::add(const TraceRow& r) {
   out_ << '\n';
 }
 
-void TraceCsv::write(const std::string& path) const { writeFileAtomically(path, out_.str()); }
+void CsvText::write(const std::string& path) const { writeFileAtomically(path, out_.str()); }
 
 TraceContactsCsv::TraceContactsCsv() {
   out_ << "t,primitive,body_a,link_a,body_b,link_b,x,y,z,normal_x,normal_y,normal_z,a_link_x,a_link_y,a_link_z,"
@@ -437,7 +437,7 @@ TraceContactsCsv::TraceContactsCsv() {
 
 void TraceContactsCsv::add(const TraceRow& r) {
   if (!r.contacts) return;
-  for (const TraceContact& c : *r.contacts) {
+  for (const TraceContact& c : r.contacts()) {
     out_ << r.t << ',' << r.primitive << ',' << c.body_a << ',' << c.link_a << ',' << c.body_b << ',' << c.link_b;
     for (double v : c.position_world) out_ << ',' << v;
     for (double v : c.normal_on_b) out_ << ',' << v;
@@ -446,8 +446,6 @@ void TraceContactsCsv::add(const TraceRow& r) {
     out_ << ',' << c.distance_m << ',' << c.normal_force_n << '\n';
   }
 }
-
-void TraceContactsCsv::write(const std::string& path) const { writeFileAtomically(path, out_.str()); }
 
 std::array<double, 2> wilsonInterval(int k, int n, double z) {
   if (n <= 0) return {0.0, 1.0};
@@ -539,18 +537,20 @@ std::string summaryTable(const StudySummary& summary) {
   for (const auto& c : summary.conditions) {
     std::vector<std::string> row;
     for (const auto& name : shown) row.push_back(detail::levelOf(c.condition.factors, name));
-    std::ostringstream force;
-    if (c.trials > 0) force << std::fixed << std::setprecision(1) << c.peak_fingertip_force_median_n << " / " << c.peak_fingertip_force_max_n;
-    else force << "-";
-    std::ostringstream outer;
-    if (std::isfinite(c.peak_outer_link_force_median_n))
-      outer << std::fixed << std::setprecision(1) << c.peak_outer_link_force_median_n << " / " << c.peak_outer_link_force_max_n;
-    else outer << "-";
+    // "median / max" to 0.1 N, "-" without trials that recorded it.
+    auto medianMax = [](double median_n, double max_n) {
+      if (!std::isfinite(median_n)) return std::string("-");
+      std::ostringstream o;
+      o << std::fixed << std::setprecision(1) << median_n << " / " << max_n;
+      return o.str();
+    };
     row.push_back(std::to_string(c.trials) + (c.trials < c.condition.trials ? "/" + std::to_string(c.condition.trials) : ""));
     std::ostringstream turn;
     if (c.in_hand_rotation_trials > 0) turn << std::fixed << std::setprecision(1) << c.in_hand_rotation_median_deg;
     else turn << "-";
-    row.insert(row.end(), {detail::percent(c.success_rate), detail::percentInterval(c.ci95), force.str(), outer.str(), turn.str(), detail::failureList(c.failures)});
+    row.insert(row.end(), {detail::percent(c.success_rate), detail::percentInterval(c.ci95),
+                            medianMax(c.peak_fingertip_force_median_n, c.peak_fingertip_force_max_n),
+                            medianMax(c.peak_outer_link_force_median_n, c.peak_outer_link_force_max_n), turn.str(), detail::failureList(c.failures)});
     rows.push_back(row);
   }
   return detail::alignedTable(rows);

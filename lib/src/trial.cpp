@@ -487,6 +487,30 @@ std::vector<Condition> expandConditions(const CompiledStudy& study) {
   return out;
 }
 
+namespace {
+// Every contact point of `world` after its last step, named and in each link's frame (traces).
+void gatherContacts(const World& world, std::vector<TraceContact>& out) {
+  out.clear();
+  for (const ContactPoint& p : world.contacts()) {
+    const Body& a = world.body(p.body_a);
+    const Body& b = world.body(p.body_b);
+    TraceContact tc;
+    tc.body_a = a.name(), tc.body_b = b.name();
+    tc.link_a = a.model().links[static_cast<std::size_t>(p.link_a)].name;
+    tc.link_b = b.model().links[static_cast<std::size_t>(p.link_b)].name;
+    const btVector3 on_a = p.position_on_b + p.normal_on_b * p.distance_m;
+    const btVector3 a_local = a.linkPose(p.link_a).invXform(on_a), b_local = b.linkPose(p.link_b).invXform(p.position_on_b);
+    for (int i = 0; i < 3; ++i) {
+      tc.position_world[i] = p.position_on_b[i], tc.normal_on_b[i] = p.normal_on_b[i];
+      tc.point_on_a_in_link[i] = a_local[i], tc.point_on_b_in_link[i] = b_local[i];
+    }
+    tc.distance_m = p.distance_m;
+    tc.normal_force_n = p.normal_force_n;
+    out.push_back(tc);
+  }
+}
+}  // namespace
+
 std::uint64_t trialSeed(const CompiledStudy& study, const Condition& condition, int trial_index) {
   std::uint64_t s = study.spec.seed;
   for (const auto& [factor, level] : condition.factors)
@@ -749,25 +773,11 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
       }
       solver_work_at_row = work_now;
       steps_at_row = steps_now;
-      trace_contacts.clear();
-      for (const ContactPoint& p : world.contacts()) {
-        const Body& a = world.body(p.body_a);
-        const Body& b = world.body(p.body_b);
-        TraceContact tc;
-        tc.body_a = a.name(), tc.body_b = b.name();
-        tc.link_a = a.model().links[static_cast<std::size_t>(p.link_a)].name;
-        tc.link_b = b.model().links[static_cast<std::size_t>(p.link_b)].name;
-        const btVector3 on_a = p.position_on_b + p.normal_on_b * p.distance_m;
-        const btVector3 a_local = a.linkPose(p.link_a).invXform(on_a), b_local = b.linkPose(p.link_b).invXform(p.position_on_b);
-        for (int i = 0; i < 3; ++i) {
-          tc.position_world[i] = p.position_on_b[i], tc.normal_on_b[i] = p.normal_on_b[i];
-          tc.point_on_a_in_link[i] = a_local[i], tc.point_on_b_in_link[i] = b_local[i];
-        }
-        tc.distance_m = p.distance_m;
-        tc.normal_force_n = p.normal_force_n;
-        trace_contacts.push_back(tc);
-      }
-      row.contacts = &trace_contacts;
+      bool contacts_gathered = false;
+      row.contacts = [&]() -> const std::vector<TraceContact>& {
+        if (!contacts_gathered) gatherContacts(world, trace_contacts), contacts_gathered = true;
+        return trace_contacts;
+      };
       trace(row);
     }, fellOffTheTable);
     rec.durations_s.emplace_back(name, o.duration_s);

@@ -121,30 +121,30 @@ std::string summaryJson(const StudySummary& summary);  // the summary.json docum
 std::string summaryTable(const StudySummary& summary);  // the table printed on stdout
 std::string trialsCsv(const CompiledStudy& study, const std::vector<TrialRecord>& records);
 
-// Control-rate trace rows as CSV, the columns of traces/*.csv (experiments/README.md).
-class TraceCsv {
+// A CSV text built in memory, written whole.
+class CsvText {
  public:
-  TraceCsv();
-  void add(const TraceRow& row);
   std::string text() const { return out_.str(); }
   void write(const std::string& path) const;  // via a temporary file, then renamed
 
- private:
+ protected:
   std::ostringstream out_;
+};
+
+// Control-rate trace rows as CSV, the columns of traces/*.csv (experiments/README.md).
+class TraceCsv : public CsvText {
+ public:
+  TraceCsv();
+  void add(const TraceRow& row);
 };
 
 // The contact points of a trace's rows (TraceRow::contacts), one CSV line per point: the row's
 // time and primitive, the two bodies and links, the point in the world and in each link's frame,
 // the normal, the distance and the normal force (ground truth). Rows without contacts add nothing.
-class TraceContactsCsv {
+class TraceContactsCsv : public CsvText {
  public:
   TraceContactsCsv();
   void add(const TraceRow& row);
-  std::string text() const { return out_.str(); }
-  void write(const std::string& path) const;  // via a temporary file, then renamed
-
- private:
-  std::ostringstream out_;
 };
 
 // Wilson score interval for k successes in n trials at z (1.96: 95%); [0, 1] for n = 0.

@@ -159,7 +159,9 @@ struct TraceRow {
   // than converging) and its rows (World::solverWork).
   double solver_iterations = 0.0;
   double solver_rows = 0.0;
-  const std::vector<TraceContact>* contacts = nullptr;  // ground truth: every contact point now
+  // Ground truth: every contact point now, gathered on the first call (only a sink that writes
+  // contacts pays for it); callable during the sink call only. Empty: the row has none to give.
+  std::function<const std::vector<TraceContact>&()> contacts;
 };
 using TraceSink = std::function<void(const TraceRow&)>;
 
