@@ -32,7 +32,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     using grasplab::plugin::real;
     grasplab::plugin::PrimitiveInfo i;
     i.name = "compliant_grasp";
-    i.version = "1.8.0";
+    i.version = "1.9.0";
     i.description = "Force-compliant pinch or envelop grasp from the support surface (Algorithm 2)";
     i.parameters = {
         grasplab::plugin::choice("mode", "pinch,envelop", 0, "pinch: stop at object contact; envelop: then close around it"),
@@ -68,7 +68,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
                                  "pinch: the finger whose touch completes the pinch holds at its last waypoint at the closing torque (hold: where it touched, or more than blocked_lag_rad ahead if it stopped for lagging), keeps a target squeeze_rad past its contact at the closing torque (press), or squeezes like the others (squeeze)"),
         real("envelop_torque_nm", 1.4, 0.05, 1.5, "N m", "envelop: inner-joint torque after the pinch"),
         real("envelop_push_n", 12.0, 0.0, 30.0, "N", "envelop: surface push while the object slips toward the palm"),
-        real("timeout_s", 8.0, 0.1, 300.0, "s", "fails with timeout after this long"),
+        real("timeout_s", 14.0, 0.1, 300.0, "s", "fails with timeout after this long (README: 1.9.0, 8 s before; fingers creeping along the surface are waited for)"),
         real("arm_position_hold_gain_per_s", 4.0, 0.0, 100.0, "1/s", "how stiffly the arm holds the hand on its path while this runs (1/s; the arm's own is 10): lower lets the contacts push the hand aside as the fingers land and close, as a backdrivable arm yields, instead of the fingers pushing the object away"),
     };
     for (auto& c : grasplab::plugin::complianceParameters()) i.parameters.push_back(c);
@@ -270,7 +270,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
   std::array<bool, 3> pressed_{};
   bool envelop_ = false, enveloping_ = false, sent_torque_ = false, either_direction_ = true, stop_when_blocked_ = false;
   double final_ = 2.3, step_ = 0.03, threshold_ = 400, attractive_ = 4;
-  double grasp_torque_ = 0.7, closing_torque_ = 0.45, squeeze_ = 0.6, envelop_torque_ = 1.4, envelop_push_ = 12, timeout_ = 8;
+  double grasp_torque_ = 0.7, closing_torque_ = 0.45, squeeze_ = 0.6, envelop_torque_ = 1.4, envelop_push_ = 12, timeout_ = 14;
   double envelop_start_ = 0, reference_delay_ = 0.15, squeeze_time_ = 0.3, squeeze_start_ = 0;
   double contact_persist_ = 0.03, blocked_contact_ = 200.0, stuck_relief_ = 0.0, hold_gain_ = 4.0;
   std::array<double, 3> past_threshold_since_{};  // s, when the strain last crossed the threshold; -1: not past it
