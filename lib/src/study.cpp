@@ -534,16 +534,16 @@ std::string summaryTable(const StudySummary& summary) {
   std::vector<std::string> header = shown;
   header.insert(header.end(), {"trials", "success", "95% CI", "peak finger force (median/max N)", "outer link (median/max N)", "turn in hand (median deg)", "failures"});
   rows.push_back(header);
+  // "median / max" to 0.1 N, "-" without trials that recorded it.
+  auto medianMax = [](double median_n, double max_n) {
+    if (!std::isfinite(median_n)) return std::string("-");
+    std::ostringstream o;
+    o << std::fixed << std::setprecision(1) << median_n << " / " << max_n;
+    return o.str();
+  };
   for (const auto& c : summary.conditions) {
     std::vector<std::string> row;
     for (const auto& name : shown) row.push_back(detail::levelOf(c.condition.factors, name));
-    // "median / max" to 0.1 N, "-" without trials that recorded it.
-    auto medianMax = [](double median_n, double max_n) {
-      if (!std::isfinite(median_n)) return std::string("-");
-      std::ostringstream o;
-      o << std::fixed << std::setprecision(1) << median_n << " / " << max_n;
-      return o.str();
-    };
     row.push_back(std::to_string(c.trials) + (c.trials < c.condition.trials ? "/" + std::to_string(c.condition.trials) : ""));
     std::ostringstream turn;
     if (c.in_hand_rotation_trials > 0) turn << std::fixed << std::setprecision(1) << c.in_hand_rotation_median_deg;

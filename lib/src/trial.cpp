@@ -488,27 +488,45 @@ std::vector<Condition> expandConditions(const CompiledStudy& study) {
 }
 
 namespace {
-// Every contact point of `world` after its last step, named and in each link's frame (traces).
-void gatherContacts(const World& world, std::vector<TraceContact>& out) {
-  out.clear();
-  for (const ContactPoint& p : world.contacts()) {
-    const Body& a = world.body(p.body_a);
-    const Body& b = world.body(p.body_b);
-    TraceContact tc;
-    tc.body_a = a.name(), tc.body_b = b.name();
-    tc.link_a = a.model().links[static_cast<std::size_t>(p.link_a)].name;
-    tc.link_b = b.model().links[static_cast<std::size_t>(p.link_b)].name;
-    const btVector3 on_a = p.position_on_b + p.normal_on_b * p.distance_m;
-    const btVector3 a_local = a.linkPose(p.link_a).invXform(on_a), b_local = b.linkPose(p.link_b).invXform(p.position_on_b);
-    for (int i = 0; i < 3; ++i) {
-      tc.position_world[i] = p.position_on_b[i], tc.normal_on_b[i] = p.normal_on_b[i];
-      tc.point_on_a_in_link[i] = a_local[i], tc.point_on_b_in_link[i] = b_local[i];
-    }
-    tc.distance_m = p.distance_m;
-    tc.normal_force_n = p.normal_force_n;
-    out.push_back(tc);
+// Every contact point of `world` after its last step, named and in each link's frame, for a trace
+// row (TraceRow::contacts): gathered on the first call after reset(), so that only a sink that
+// writes contacts pays, and kept in one vector reused row after row. A row holds it by
+// std::ref, which std::function stores without allocating.
+class TraceContactsOnDemand {
+ public:
+  explicit TraceContactsOnDemand(const World& world) : world_(world) {}
+  void reset() { gathered_ = false; }
+  const std::vector<TraceContact>& operator()() {
+    if (!gathered_) gather();
+    return points_;
   }
-}
+
+ private:
+  void gather() {
+    points_.clear();
+    for (const ContactPoint& p : world_.contacts()) {
+      const Body& a = world_.body(p.body_a);
+      const Body& b = world_.body(p.body_b);
+      TraceContact tc;
+      tc.body_a = a.name(), tc.body_b = b.name();
+      tc.link_a = a.model().links[static_cast<std::size_t>(p.link_a)].name;
+      tc.link_b = b.model().links[static_cast<std::size_t>(p.link_b)].name;
+      const btVector3 on_a = p.position_on_b + p.normal_on_b * p.distance_m;
+      const btVector3 a_local = a.linkPose(p.link_a).invXform(on_a), b_local = b.linkPose(p.link_b).invXform(p.position_on_b);
+      for (int i = 0; i < 3; ++i) {
+        tc.position_world[i] = p.position_on_b[i], tc.normal_on_b[i] = p.normal_on_b[i];
+        tc.point_on_a_in_link[i] = a_local[i], tc.point_on_b_in_link[i] = b_local[i];
+      }
+      tc.distance_m = p.distance_m;
+      tc.normal_force_n = p.normal_force_n;
+      points_.push_back(tc);
+    }
+    gathered_ = true;
+  }
+  const World& world_;
+  std::vector<TraceContact> points_;
+  bool gathered_ = false;
+};
 }  // namespace
 
 std::uint64_t trialSeed(const CompiledStudy& study, const Condition& condition, int trial_index) {
@@ -718,7 +736,7 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
     const SolverWork solver_work_start = world.solverWork();
     SolverWork solver_work_at_row = solver_work_start;  // for the trace: the solver's work since its last row
     std::int64_t steps_at_row = world.stepCount();
-    std::vector<TraceContact> trace_contacts;  // the rows' contacts (reused: no allocation per row)
+    TraceContactsOnDemand trace_contacts(world);
     const PrimitiveOutcome o = runPrimitive(session, instance, step.spec.time_budget_s, [&](const grasplab_sensor_frame& f, const PrimitiveStep& s) {
       const GroundTruthContacts c = measureContactForces(world.bullet(), session.rig(), &object.multibody());
       rec.peak_fingertip_force_n = std::max(rec.peak_fingertip_force_n, c.peak_finger_force_n);
@@ -773,11 +791,8 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
       }
       solver_work_at_row = work_now;
       steps_at_row = steps_now;
-      bool contacts_gathered = false;
-      row.contacts = [&]() -> const std::vector<TraceContact>& {
-        if (!contacts_gathered) gatherContacts(world, trace_contacts), contacts_gathered = true;
-        return trace_contacts;
-      };
+      trace_contacts.reset();
+      row.contacts = std::ref(trace_contacts);
       trace(row);
     }, fellOffTheTable);
     rec.durations_s.emplace_back(name, o.duration_s);
