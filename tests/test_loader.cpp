@@ -80,6 +80,51 @@ TEST(Loader, InertiaIsDiagonalizedIntoAPrincipalFrame) {
   EXPECT_GT(in.principal_frame.getBasis().determinant(), 0.0);
 }
 
+// ROS's convention: a massless `base_link` frame without geometry, the body welded to it. The root
+// becomes the body (its mass, inertia, geometry and material at the joint's origin), the body's
+// name a frame; the model and its fall equal those of the body alone placed at that origin.
+TEST(Loader, AMasslessRootFrameWeldedToTheBodyIsTheBody) {
+  const std::string body = R"(<link name="body"><contact><material name="rubber"/></contact>
+      <inertial><origin xyz="0.01 0 0" rpy="0 0 0.2"/><mass value="0.2"/><inertia ixx="2e-5" iyy="3e-4" izz="3.1e-4" ixy="1e-6" ixz="0" iyz="0"/></inertial>
+      <collision><origin xyz="0 0.003 0" rpy="0 1.5708 0"/><geometry><cylinder radius="0.014" length="0.17"/></geometry></collision></link>)";
+  const auto alone = loadUrdfString("<robot name=\"alone\">" + body + "</robot>", "alone", ".", test::options());
+  const auto welded = loadUrdfString(R"(<robot name="welded"><link name="base_link"/>
+      <joint name="base_to_body" type="fixed"><parent link="base_link"/><child link="body"/><origin xyz="0.02 -0.01 0.03" rpy="0.1 0 0.3"/></joint>)" +
+                                         body + "</robot>",
+                                     "welded", ".", test::options());
+  ASSERT_EQ(welded->links.size(), 1u);
+  EXPECT_EQ(welded->links[0].name, "base_link");
+  btMatrix3x3 rpy;
+  rpy.setEulerZYX(0.1, 0.0, 0.3);  // URDF rpy: Rz(yaw) Ry(pitch) Rx(roll)
+  const btTransform joint(rpy, btVector3(0.02, -0.01, 0.03));
+  const int frame = welded->findFrame("body");
+  ASSERT_GE(frame, 0);
+  auto expectSame = [](const btTransform& a, const btTransform& b) {
+    EXPECT_NEAR((a.getOrigin() - b.getOrigin()).length(), 0.0, 1e-12);
+    EXPECT_NEAR(std::fabs(a.getRotation().dot(b.getRotation())), 1.0, 1e-12);
+  };
+  expectSame(welded->frames[static_cast<std::size_t>(frame)].in_link, joint);
+  const Link& root = welded->links[0];
+  const Link& one = alone->links[0];
+  EXPECT_DOUBLE_EQ(root.inertial.mass_kg, one.inertial.mass_kg);
+  EXPECT_NEAR((root.inertial.principal_moments - one.inertial.principal_moments).length(), 0.0, 1e-15);
+  expectSame(root.inertial.principal_frame, joint * one.inertial.principal_frame);
+  ASSERT_EQ(root.collisions.size(), 1u);
+  expectSame(root.collisions[0].origin_in_link, joint * one.collisions[0].origin_in_link);
+  EXPECT_EQ(root.contact_material, "rubber");
+  EXPECT_DOUBLE_EQ(root.contact.lateral_friction, one.contact.lateral_friction);
+
+  // Free bodies, 1 m apart: the welded one's `body` frame falls as the lone body does.
+  World world(PhysicsSettings{}, test::options().materials);
+  const btTransform place(btQuaternion(0.4, 0.2, 0.1), btVector3(0, 0, 1));
+  const btTransform aside(btQuaternion::getIdentity(), btVector3(1, 0, 0));
+  Body& a = world.addBody(alone, place, BodyOptions{"alone", false, false});
+  Body& w = world.addBody(welded, aside * place * joint.inverse(), BodyOptions{"welded", false, false});
+  world.step(500);
+  expectSame(w.framePose("body"), aside * a.rootPose());
+  EXPECT_LT(a.rootPose().getOrigin().z(), 0.0);  // it fell (1.2 m in 0.5 s)
+}
+
 TEST(Loader, ThirdPartyStyleDescriptionWithPackageUrisAndMillimetreMeshes) {
   UrdfLoadOptions opt = test::options();
   opt.packages.addDirectories({test::dataPath("data/packages")});

@@ -626,6 +626,23 @@ void Loader::buildModel(const urdf::ModelInterface& urdf) {
       addCollisions(parent_target, joint_origin, xl, *ul);
       continue;
     }
+    Link& root = model_->links.front();
+    if (fixed && parent_target == 0 && root.inertial.mass_kg <= 0.0 && root.collisions.empty()) {
+      // A massless root without geometry (ROS's `base_link` frame) welded to a massive link: the
+      // root is that link, its mass, inertia, geometry and contact material, at the joint's
+      // origin; the link's name stays as a frame. Otherwise a free body would have a root of no
+      // mass (refused: Bullet's floating base needs one), and a fixed one an extra link.
+      target_[static_cast<std::size_t>(l)] = 0;
+      to_target_[static_cast<std::size_t>(l)] = joint_origin;
+      model_->frames.push_back(Frame{xl.name, 0, joint_origin});
+      root.inertial = in;
+      root.inertial.principal_frame = joint_origin * in.principal_frame;
+      root.contact_material = "default";
+      root.contact_overrides = ContactOverrides{};
+      readContact(root, xl);
+      addCollisions(0, joint_origin, xl, *ul);
+      continue;
+    }
     if (in.mass_kg <= 0.0) {
       problem(xl.element, el, "a link on a movable joint ('" + xj.name + "') needs a positive mass (got " +
                                   std::to_string(in.mass_kg) + " kg)");
