@@ -145,7 +145,7 @@ void printText(const RobotModel& m, bool as_object) {
     std::cout << '\n';
   }
   if (!m.frames.empty()) {
-    std::cout << "\nframes (massless links folded into their parents):";
+    std::cout << "\nframes (links folded into others: massless links on fixed joints, a massive link welded to a massless root):";
     for (const Frame& f : m.frames) std::cout << ' ' << f.name;
     std::cout << '\n';
   }

@@ -93,7 +93,8 @@ struct Joint {
   bool movable() const { return type != JointType::Fixed; }
 };
 
-// A massless link on a fixed joint, folded into the link it hangs from; kept as a named frame.
+// A massless link on a fixed joint, folded into the link it hangs from, or the massive link a
+// massless root without geometry is welded to, folded into the root: kept as a named frame.
 struct Frame {
   std::string name;
   int link = -1;                                  // index of the link that carries it
@@ -131,7 +132,7 @@ struct RobotModel {
   std::vector<Link> links;
   std::vector<Joint> joints;            // movable and fixed (massive) joints; see links
   int root_link = 0;
-  std::vector<Frame> frames;            // folded massless links
+  std::vector<Frame> frames;            // folded links (Frame)
   std::vector<NaturalPose> natural_poses;
   std::vector<GraspSite> grasp_sites;
   std::vector<SupportSurface> support_surfaces;
