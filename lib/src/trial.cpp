@@ -118,7 +118,7 @@ void checkSceneLayout(const ExperimentSpec& spec, const CompiledStudy& compiled,
   try {
     World world(spec.physics, compiled.materials);
     Body& table = world.addBody(compiled.table, tablePose(spec.scene), BodyOptions{"table", true, false});
-    const Body& robot = world.addBody(compiled.robot, btTransform::getIdentity(), BodyOptions{"robot", true, true});
+    Body& robot = world.addBody(compiled.robot, btTransform::getIdentity(), BodyOptions{"robot", true, true});
     const btTransform surface = supportSurfaceFrame(table, spec.scene.support_surface);
     const btVector3 up = surface.getBasis().getColumn(2);
     world.bullet().updateAabbs();
@@ -148,6 +148,23 @@ void checkSceneLayout(const ExperimentSpec& spec, const CompiledStudy& compiled,
       problems.add(specLocation(spec, SourceLocation{}, "scene.table_position_m"),
                    "the table overlaps the robot's base link '" + robot_model.links[static_cast<std::size_t>(robot_model.root_link)].name + "' (" +
                        std::to_string(deepest * 1e3) + " mm deep; table_position_m and table_yaw place the table in the world, the robot's base is at its origin)");
+    // The robot as every trial drives it: the hand-arm rig (rig.hpp's names), its sensors and
+    // controllers, and the arm's start configuration; checked once here rather than failing
+    // each trial.
+    try {
+      SessionParams params;
+      params.fingers = spec.hand;
+      const RobotSession session(world, robot, params);
+      const std::size_t arm_joints = session.rig().arm_links.size();
+      const std::size_t start = spec.launch.arm_start_rad.empty() ? wamPalmDownJoints().size() : spec.launch.arm_start_rad.size();
+      if (start != arm_joints)
+        problems.add(specLocation(spec, SourceLocation{}, "launch.arm_start_rad"),
+                     (spec.launch.arm_start_rad.empty() ? "not given, and the default (the WAM's) has " : "has ") + std::to_string(start) +
+                         " values; the arm of '" + spec.scene.robot + "' has " + std::to_string(arm_joints) + " joints");
+    } catch (const std::exception& e) {
+      problems.add(specLocation(spec, SourceLocation{}, "scene.robot"),
+                   "'" + spec.scene.robot + "' cannot be driven as the hand-arm rig that GraspLab's sensors and controllers need: " + e.what());
+    }
   } catch (const std::exception& e) {
     problems.add(specLocation(spec, SourceLocation{}, "scene"), std::string("the scene could not be built: ") + e.what());
   }
