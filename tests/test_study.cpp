@@ -869,16 +869,16 @@ namespace grasplab {
 namespace {
 
 TEST(Study, APhysicsBlowUpEndsItsTrialAsSimError) {
-  // Physics settings no one should use (20 ms steps, one solver iteration, 10 g): the simulation
-  // explodes; the trial ends as sim_error and the study still completes and writes its summary.
+  // Physics settings no one should use (2 ms steps, one solver iteration, gravity of 10,000 g, set
+  // in C++: a descriptor's is bounded at 100 m/s^2): the simulation explodes; the trial ends as
+  // sim_error and the study still completes and writes its summary.
   ExperimentSpec spec = parseExperiment(R"toml(
 [study]
 name = "blowup"
 trials_per_condition = 2
 [physics]
-time_step_s = 0.02
+time_step_s = 0.002
 solver_iterations = 1
-gravity_mps2 = [0, 0, -100]
 contact_erp = 1.0
 joint_erp = 1.0
 [objects.pen]
@@ -888,6 +888,7 @@ asset = "objects/pen.urdf"
 steps = [{ plugin = "compliant_landing", role = "landing", time_budget_s = 5 }]
 )toml",
                                         "blowup.toml");
+  spec.physics.gravity_mps2 = {0.0, 0.0, -1e5};
   spec.asset_directory = test::assetPath("");
   const CompiledStudy study = compileStudy(spec, PluginRegistry({GRASPLAB_BUILT_PLUGIN_DIR}));
   const std::string dir = ::testing::TempDir() + "grasplab_blowup";

@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 
 #include "grasplab/ground_truth.hpp"
 #include "grasplab/hand_kinematics.hpp"
@@ -26,8 +27,17 @@ void put(double* out, const btQuaternion& q) {
 }
 }  // namespace
 
+bool controlPeriodInWholeSteps(double control_period_s, double time_step_s) {
+  if (!(control_period_s > 0.0) || !(time_step_s > 0.0)) return false;
+  const double steps = control_period_s / time_step_s;
+  return steps >= 1.0 - 1e-9 && std::fabs(steps - std::round(steps)) <= 1e-9 * steps;
+}
+
 RobotSession::RobotSession(World& world, Body& robot, const SessionParams& params, const RigNames& names)
     : world_(world), robot_(robot), params_(params), rig_(makeRig(world, robot, names)) {
+  if (!controlPeriodInWholeSteps(params.control_period_s, world.settings().time_step_s))
+    throw std::invalid_argument("RobotSession: the control period (" + std::to_string(params.control_period_s) +
+                                " s) is not a whole number of physics steps (" + std::to_string(world.settings().time_step_s) + " s)");
   encoders_ = std::make_unique<JointEncoders>(*rig_.multibody, rig_.arm_links, params.arm_encoder_bias_rad);
   ft_ = std::make_unique<WristForceTorqueSensor>(rig_, params.wrist_ft, params.seed);
   strain_ = std::make_unique<StrainGauges>(rig_, params.strain, params.seed);
@@ -239,7 +249,7 @@ void RobotSession::actuate(const grasplab_command& c) {
 void RobotSession::advance() {
   arm_->update(encoders_->positions(), encoders_->velocities(), params_.control_period_s);
   fingers_->update(params_.control_period_s);
-  const int steps = std::max(1, static_cast<int>(std::lround(params_.control_period_s / world_.settings().time_step_s)));
+  const int steps = static_cast<int>(std::lround(params_.control_period_s / world_.settings().time_step_s));  // whole (constructor)
   for (int s = 0; s < steps; ++s) {
     arm_->applyTorques();
     world_.step();

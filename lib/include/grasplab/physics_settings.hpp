@@ -8,7 +8,7 @@ namespace grasplab {
 
 struct PhysicsSettings {
   // --- Integration
-  double time_step_s = 0.001;                       // s; 1 kHz (thin objects tunnel at 240 Hz)
+  double time_step_s = 0.001;                       // s; 1 kHz (thin objects tunnel at 240 Hz); a study's divides the 2 ms control period
   std::array<double, 3> gravity_mps2{0.0, 0.0, -9.81};  // m/s^2, world frame
 
   // --- Constraint solver (btMultiBodyConstraintSolver, sequential impulses)

@@ -27,6 +27,10 @@ struct Perception {
   btVector3 surface_normal{0, 0, 1};
 };
 
+// Whether a control period (s) is a whole number (>= 1) of physics steps of `time_step_s` (s),
+// to a relative 1e-9: a session advances the world by exactly its control period per cycle.
+bool controlPeriodInWholeSteps(double control_period_s, double time_step_s);
+
 struct SessionParams {
   double control_period_s = 0.002;          // 500 Hz, the WAM's control loop
   ForceTorqueSensorParams wrist_ft;
