@@ -171,7 +171,9 @@ Action addInspect(CLI::App& app, const CommonOptions& common) {
     std::string assets = common.assets.empty() ? defaultAssetDirectory() : common.assets;
     const UrdfLoadOptions options = defaultLoadOptions(assets, common.package_path);
     const auto model = loadUrdfFile(*file, options);
-    const bool object = *as_object || model->dof() == 0;
+    const std::optional<Diagnostic> not_free = freeBodyProblem(*model);
+    if (*as_object && not_free) throw InputError({*not_free});
+    const bool object = (*as_object || model->dof() == 0) && !not_free;
     if (*json) std::cout << toJson(*model, object).dump(2) << '\n';
     else printText(*model, object);
     return 0;

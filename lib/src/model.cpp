@@ -106,4 +106,12 @@ int RobotModel::independentDof() const {
   return n;
 }
 
+std::optional<Diagnostic> freeBodyProblem(const RobotModel& model) {
+  if (model.links.empty() || model.links.front().inertial.mass_kg > 0.0) return std::nullopt;
+  const Link& root = model.links.front();
+  return Diagnostic{SourceLocation{model.source_file, root.source_line, 0, "link '" + root.name + "'"},
+                    "an object is a free body and needs a positive mass on its root link (a massless root is accepted only as a frame "
+                    "without geometry welded to a massive link)"};
+}
+
 }  // namespace grasplab

@@ -383,12 +383,9 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
     // Its declared inertia checked against its collision geometry, or replaced by the geometry's
     // (mass_properties.hpp).
     std::shared_ptr<const RobotModel> loaded = loadAsset(o.asset, where);
-    if (loaded && loaded->links.front().inertial.mass_kg <= 0.0) {
+    if (const std::optional<Diagnostic> not_free = loaded ? freeBodyProblem(*loaded) : std::nullopt) {
       // Checked here, before any trial, not when the first trial's world is built.
-      const Link& root = loaded->links.front();
-      problems.add(SourceLocation{loaded->source_file, root.source_line, 0, "link '" + root.name + "'"},
-                   "an object is a free body and needs a positive mass on its root link (a massless root is accepted only as a frame "
-                   "without geometry welded to a massive link)");
+      problems.add(not_free->where, not_free->message);
       problems.add(where, "asset '" + o.asset + "' cannot be a free object (see above)");
       loaded = nullptr;
     }

@@ -16,6 +16,7 @@
 #include <utility>
 #include <vector>
 
+#include "grasplab/error.hpp"
 #include "grasplab/materials.hpp"
 
 namespace grasplab {
@@ -153,5 +154,9 @@ struct RobotModel {
   // positions 0, and its principal moments about them (kg m^2): the root link's own for one link.
   Inertial compositeInertial() const;
 };
+
+// Why `model` cannot be a free body (a study's object: Bullet's floating base needs a root link
+// with mass), at its root <link>; nullopt when it can be one.
+std::optional<Diagnostic> freeBodyProblem(const RobotModel& model);
 
 }  // namespace grasplab
