@@ -19,6 +19,10 @@ done
 # An articulated body as an object (--as-object): its grasp site and resting poses at joints 0;
 # without the flag a body with joints (a robot) shows none.
 check inspect-as-object sh -c "'$grasplab' inspect --json --as-object '$assets/robots/bh280.urdf' | /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); assert d[\"dof\"] > 0 and len(d[\"computed_resting_poses\"]) > 0 and d[\"grasp_site\"] is not None'"
+# A body whose root link has no mass cannot be an object: --as-object refuses it (exit 2, file and line).
+massless="$(dirname "$0")/bad_inputs/descriptors/objects_beside/massless_root.urdf"
+check inspect-as-object-massless-root sh -c "'$grasplab' inspect --as-object '$massless' 2>&1; [ \$? -eq 2 ]"
+check inspect-as-object-massless-root-message sh -c "'$grasplab' inspect --as-object '$massless' 2>&1 | grep -q 'massless_root.urdf:4: link .base_link.: an object is a free body'"
 check inspect-robot-no-rests sh -c "'$grasplab' inspect --json '$assets/robots/bh280.urdf' | /usr/bin/python3 -c 'import json,sys; d=json.load(sys.stdin); assert d[\"computed_resting_poses\"] == [] and d[\"grasp_site\"] is None'"
 check smoke "$grasplab" smoke --assets "$assets" --seconds 2
 check plugins sh -c "'$grasplab' plugins | grep -q '^compliant_landing '"
