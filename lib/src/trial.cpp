@@ -301,7 +301,7 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
   if (spec.methods.empty()) problems.add(at("methods"), "the study has no methods ([methods.NAME] with steps = [...])");
   // The controllers run every control period (500 Hz) over a whole number of physics steps.
   const double control_period_s = SessionParams{}.control_period_s;
-  if (!(spec.physics.time_step_s > 0.0) || !controlPeriodInWholeSteps(control_period_s, spec.physics.time_step_s)) {
+  if (!controlPeriodInWholeSteps(control_period_s, spec.physics.time_step_s)) {
     std::ostringstream msg;
     msg << "must divide the " << 1.0 / control_period_s << " Hz control period (" << control_period_s
         << " s) into whole physics steps (" << control_period_s << " / N s: 0.002, 0.001, 0.0005, ...); got " << spec.physics.time_step_s << " s";
