@@ -6,6 +6,9 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
+#include <regex>
+#include <set>
 
 #include "grasplab/experiment_toml.hpp"
 #include "grasplab/scene.hpp"
@@ -69,6 +72,17 @@ table_position_m = [0.7, 0.1, 0.12]
 table_yaw_deg = 90
 support_surface = 0
 materials = "materials.toml"
+
+[scene.rig]
+arm_joints = ["wam_j1", "wam_j2", "wam_j3", "wam_j4", "wam_j5", "wam_j6", "wam_j7"]
+hand_link = "bh_base"
+control_frame = "bh_palm_surface"
+wrist_ft_joint = "wrist_ft"
+spread_joint = "bh_finger1_spread_joint"
+spread_follower_joint = ""
+inner_joints = ["bh_finger1_inner_joint", "bh_finger2_inner_joint", "bh_finger3_inner_joint"]
+outer_joints = ["bh_finger1_outer_joint", "bh_finger2_outer_joint", "bh_finger3_outer_joint"]
+tip_frames = ["bh_finger1_tip", "bh_finger2_tip", "tip_3"]
 
 [launch]
 hover_m = 0.05
@@ -167,6 +181,10 @@ TEST(Descriptor, ParsesEveryField) {
   EXPECT_DOUBLE_EQ(s.scene.table_position_m[1], 0.1);
   EXPECT_NEAR(s.scene.table_yaw_rad, M_PI / 2, 1e-12);
   EXPECT_EQ(s.scene.materials, "materials.toml");
+  EXPECT_EQ(s.scene.rig.arm_joints.size(), 7u);
+  EXPECT_EQ(s.scene.rig.spread_follower_joint, "");
+  EXPECT_EQ(s.scene.rig.tip_frames[2], "tip_3");
+  EXPECT_EQ(s.scene.rig.hand_link, "bh_base");
   EXPECT_DOUBLE_EQ(s.launch.hover_m, 0.05);
   EXPECT_NEAR(s.launch.tilt_rad[0], 2 * kDeg, 1e-12);
   EXPECT_NEAR(s.launch.tilt_rad[1], 8 * kDeg, 1e-12);
@@ -184,7 +202,7 @@ TEST(Descriptor, ParsesEveryField) {
   EXPECT_DOUBLE_EQ(pen.placement.half_size_m[1], 0.02);
   EXPECT_NEAR(pen.placement.yaw_rad[0], -30 * kDeg, 1e-12);
   EXPECT_EQ(pen.trials, 7);
-  EXPECT_EQ(pen.where.line, 64);
+  EXPECT_EQ(pen.where.line, 75);
   ASSERT_EQ(s.preshapes.size(), 1u);
   EXPECT_DOUBLE_EQ(s.preshapes[0].spread_rad, 0.1);
   EXPECT_DOUBLE_EQ(s.preshapes[0].inner_rad[2], 1.2);
@@ -750,6 +768,73 @@ steps = [
   // At exact perception the 1.5 cm eraser lying on its largest face is pinched and lifted.
   EXPECT_EQ(r.outcome, "success") << r.reason;
   EXPECT_GT(r.object_rise_m, 0.10);
+  fs::remove_all(folder);
+}
+
+// A robot whose URDF names its parts otherwise (every link and joint of the shipped WAM + BH8-280
+// renamed, as a vendor's description of the same robot would) runs the same trials once
+// [scene.rig] names them; without it the study is refused before any trial.
+TEST(Study, ARobotWithOtherPartNamesRunsTheSameTrialsThroughItsRigNames) {
+  namespace fs = std::filesystem;
+  const fs::path folder = fs::path(::testing::TempDir()) / "grasplab_renamed_robot";
+  fs::remove_all(folder);
+  fs::create_directories(folder / "acme");
+  fs::copy(test::assetPath("robots/meshes"), folder / "acme" / "meshes", fs::copy_options::recursive);
+  std::ifstream in(test::assetPath("robots/wam7_bh280.urdf"));
+  std::string urdf((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  std::set<std::string> names;
+  const std::regex declared(R"re(<(link|joint) name="([^"]+)")re");
+  for (auto it = std::sregex_iterator(urdf.begin(), urdf.end(), declared); it != std::sregex_iterator(); ++it) names.insert((*it)[2]);
+  ASSERT_GT(names.size(), 30u);
+  for (const std::string& n : names) urdf = std::regex_replace(urdf, std::regex("\"" + n + "\""), "\"acme_" + n + "\"");
+  std::ofstream(folder / "acme" / "acme_wam.urdf") << urdf;
+  const std::string steps = R"toml(
+[objects.maglite]
+asset = "objects/maglite.urdf"
+[preshapes.cup]
+inner_rad = [1.0, 1.0, 1.0]
+[methods.compliant]
+steps = [
+  { plugin = "compliant_landing", role = "landing", time_budget_s = 15 },
+  { plugin = "compliant_grasp", role = "grasp", time_budget_s = 15 },
+]
+)toml";
+  const std::string head = "[study]\nname = \"renamed\"\nseed = 5\ntrials_per_condition = 1\n";
+  const std::string acme = "[scene]\nrobot = \"acme/acme_wam.urdf\"\n";
+  std::string rig = "[scene.rig]\narm_joints = [";
+  for (int j = 1; j <= 7; ++j) rig += std::string(j > 1 ? ", " : "") + "\"acme_wam_j" + std::to_string(j) + "\"";
+  rig += "]\nhand_link = \"acme_bh_base\"\ncontrol_frame = \"acme_bh_palm_surface\"\nwrist_ft_joint = \"acme_wrist_ft\"\n"
+         "spread_joint = \"acme_bh_finger1_spread_joint\"\nspread_follower_joint = \"acme_bh_finger2_spread_joint\"\n";
+  for (const char* part : {"inner_joints", "outer_joints", "tip_frames"}) {
+    const std::string suffix = std::string(part) == "inner_joints" ? "_inner_joint" : std::string(part) == "outer_joints" ? "_outer_joint" : "_tip";
+    rig += std::string(part) + " = [";
+    for (int f = 1; f <= 3; ++f) rig += std::string(f > 1 ? ", " : "") + "\"acme_bh_finger" + std::to_string(f) + suffix + "\"";
+    rig += "]\n";
+  }
+  auto compile = [&](const std::string& text, const std::string& name) {
+    std::ofstream(folder / name) << text;
+    ExperimentSpec spec = loadExperimentFile((folder / name).string());
+    spec.asset_directory = test::assetPath("");
+    return compileStudy(spec, PluginRegistry({GRASPLAB_BUILT_PLUGIN_DIR}));
+  };
+  const CompiledStudy shipped = compile(head + steps, "shipped.toml");
+  const CompiledStudy renamed = compile(head + acme + rig + steps, "renamed.toml");
+  EXPECT_EQ(renamed.robot->links.front().name, "acme_wam_base");
+  const TrialRecord a = runTrial(shipped, expandConditions(shipped).front(), 0);
+  const TrialRecord b = runTrial(renamed, expandConditions(renamed).front(), 0);
+  EXPECT_EQ(a.outcome, b.outcome) << b.reason;
+  EXPECT_EQ(a.touch_order, b.touch_order);
+  EXPECT_EQ(a.sim_time_s, b.sim_time_s);
+  EXPECT_EQ(a.final_state_hash, b.final_state_hash);
+  EXPECT_EQ(a.touch_order.size(), 5u) << "all three fingers landed: " << a.touch_order;
+  // Without the names: refused at compile time, naming the first part it cannot find.
+  try {
+    (void)compile(head + acme + steps, "unnamed.toml");
+    ADD_FAILURE() << "a robot without the rig's part names compiled";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("scene.robot: 'acme/acme_wam.urdf' cannot be driven as the hand-arm rig"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("has no joint 'wam_j1'"), std::string::npos) << e.what();
+  }
   fs::remove_all(folder);
 }
 

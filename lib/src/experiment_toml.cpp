@@ -223,6 +223,9 @@ class TableReader {
     return true;
   }
 
+  // A reader of a subtable of this one (messages name it as this table's KEY).
+  TableReader child(const toml::table& table, const std::string& key) { return TableReader(file_, table, qualified(key), problems_); }
+
   const toml::table* subtable(const std::string& key) {
     const toml::node* n = claim(key);
     if (!n) return nullptr;
@@ -312,6 +315,33 @@ void readHand(TableReader& r, FingerControlParams& h) {
   r.finish();
 }
 
+// [scene.rig]: the robot's part names (rig_names.hpp); whether they name parts of the robot is
+// checked when the study is compiled.
+void readRig(TableReader& r, RigNames& n) {
+  auto names = [&](const std::string& key, std::vector<std::string>& out, std::size_t count) {
+    std::vector<std::string> v;
+    if (!r.strings(key, v)) return;
+    const toml::node& node = *r.claim(key);
+    if (count > 0 && v.size() != count)
+      r.error(node, key, "must name " + std::to_string(count) + " (one per finger: the plugin interface's GRASPLAB_FINGERS), got " +
+                             std::to_string(v.size()));
+    else if (v.empty())
+      r.error(node, key, "must name at least one joint");
+    else
+      out = std::move(v);
+  };
+  names("arm_joints", n.arm_joints, 0);
+  r.text("hand_link", n.hand_link);
+  r.text("control_frame", n.control_frame);
+  r.text("wrist_ft_joint", n.wrist_ft_joint, true);
+  r.text("spread_joint", n.spread_joint, true);
+  r.text("spread_follower_joint", n.spread_follower_joint, true);
+  names("inner_joints", n.inner_joints, GRASPLAB_FINGERS);
+  names("outer_joints", n.outer_joints, GRASPLAB_FINGERS);
+  names("tip_frames", n.tip_frames, GRASPLAB_FINGERS);
+  r.finish();
+}
+
 void readScene(TableReader& r, SceneSpec& s) {
   r.text("robot", s.robot);
   r.text("table", s.table);
@@ -319,6 +349,10 @@ void readScene(TableReader& r, SceneSpec& s) {
   r.angle("table_yaw", s.table_yaw_rad, -2 * M_PI, 2 * M_PI);
   r.integer("support_surface", s.support_surface, 0, 1000);
   r.text("materials", s.materials);
+  if (const toml::table* t = r.subtable("rig")) {
+    TableReader rig = r.child(*t, "rig");
+    readRig(rig, s.rig);
+  }
   r.finish();
 }
 

@@ -154,7 +154,7 @@ void checkSceneLayout(const ExperimentSpec& spec, const CompiledStudy& compiled,
     try {
       SessionParams params;
       params.fingers = spec.hand;
-      const RobotSession session(world, robot, params);
+      const RobotSession session(world, robot, params, spec.scene.rig);
       const std::size_t arm_joints = session.rig().arm_links.size();
       const std::size_t start = spec.launch.arm_start_rad.empty() ? wamPalmDownJoints().size() : spec.launch.arm_start_rad.size();
       if (start != arm_joints)
@@ -162,7 +162,7 @@ void checkSceneLayout(const ExperimentSpec& spec, const CompiledStudy& compiled,
                      (spec.launch.arm_start_rad.empty() ? "not given, and the default (the WAM's) has " : "has ") + std::to_string(start) +
                          " values; the arm of '" + spec.scene.robot + "' has " + std::to_string(arm_joints) + " joints");
     } catch (const std::exception& e) {
-      problems.add(specLocation(spec, SourceLocation{}, "scene.robot"),
+      problems.add(specLocation(spec, SourceLocation{}, spec.key_locations.count("scene.rig") ? "scene.rig" : "scene.robot"),
                    "'" + spec.scene.robot + "' cannot be driven as the hand-arm rig that GraspLab's sensors and controllers need: " + e.what());
     }
   } catch (const std::exception& e) {
@@ -472,7 +472,7 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
   if (out.robot && std::all_of(out.objects.begin(), out.objects.end(), [](const auto& o) { return o != nullptr; }))
     for (std::size_t k = 0; k < out.objects.size(); ++k) {
       try {
-        out.planners.push_back(std::make_shared<const GeometricGraspPlanner>(*out.robot, *out.objects[k]));
+        out.planners.push_back(std::make_shared<const GeometricGraspPlanner>(*out.robot, *out.objects[k], spec.scene.rig));
       } catch (const std::invalid_argument& e) {
         out.planners.clear();
         if (needs_planner) problems.add(at("scene.robot"), std::string("the grasp planner cannot use the robot: ") + e.what());
@@ -632,7 +632,7 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
   params.seed = deriveSeed(rec.seed, "sensors");
   params.grant_ground_truth = spec.grant_ground_truth;
   // The arm starts in its launch-search configuration before any controller or sensor exists.
-  const std::vector<int> arm_links = makeRig(world, robot).arm_links;
+  const std::vector<int> arm_links = makeRig(world, robot, spec.scene.rig).arm_links;
   if (start.size() != arm_links.size()) {
     finish("plan_failed", "launch.arm_start_rad has " + std::to_string(start.size()) + " values; the arm has " +
                               std::to_string(arm_links.size()) + " joints");
@@ -658,7 +658,7 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
   rec.samples.insert(rec.samples.end(), {{"error_x_m", dp[0]}, {"error_y_m", dp[1]}, {"error_yaw_rad", dyaw},
                                          {"error_tilt_rad", dtilt}, {"error_table_height_m", dheight}});
 
-  RobotSession session(world, robot, params);
+  RobotSession session(world, robot, params, spec.scene.rig);
   session.setObject(&object);
   const btTransform true_object = object.rootPose();
   const btVector3 sx = surface.getBasis().getColumn(0), sy = surface.getBasis().getColumn(1);

@@ -16,6 +16,7 @@
 #include "grasplab/finger_drive.hpp"
 #include "grasplab/physics_settings.hpp"
 #include "grasplab/plugin_host.hpp"
+#include "grasplab/rig_names.hpp"
 
 namespace grasplab {
 
@@ -129,6 +130,7 @@ struct SceneSpec {
   double table_yaw_rad = 0.0;
   int support_surface = 0;      // index into the table's declared support surfaces
   std::string materials;        // contact material table (TOML); empty: the asset directory's
+  RigNames rig;                 // the robot's parts by name ([scene.rig]; defaults: the shipped WAM + BH8-280)
 };
 
 // The factors crossed into conditions, in this order. A factor left empty takes every entry of

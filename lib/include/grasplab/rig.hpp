@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "grasplab/rig_names.hpp"
+
 class btMultiBody;
 class btMultiBodyConstraint;
 class btMultiBodyDynamicsWorld;
@@ -44,19 +46,6 @@ struct HandArmRig {
   std::vector<FingerRig> fingers;
   double finger_torque_limit_nm = 1.5;        // inner-joint motor torque limit
   double spread_torque_limit_nm = 1.0;
-};
-
-// Names of the parts in a GraspLab model (defaults: assets/robots/wam7_bh280.urdf).
-struct RigNames {
-  std::vector<std::string> arm_joints{"wam_j1", "wam_j2", "wam_j3", "wam_j4", "wam_j5", "wam_j6", "wam_j7"};
-  std::string hand_link = "bh_base";             // the tip link
-  std::string control_frame = "bh_palm_surface";  // a link or folded frame on the tip link
-  std::string wrist_ft_joint = "wrist_ft";       // fixed joint whose child is the hand side ("" = none)
-  std::string spread_joint = "bh_finger1_spread_joint";
-  std::string spread_follower_joint = "bh_finger2_spread_joint";
-  std::vector<std::string> inner_joints{"bh_finger1_inner_joint", "bh_finger2_inner_joint", "bh_finger3_inner_joint"};
-  std::vector<std::string> outer_joints{"bh_finger1_outer_joint", "bh_finger2_outer_joint", "bh_finger3_outer_joint"};
-  std::vector<std::string> tip_frames{"bh_finger1_tip", "bh_finger2_tip", "bh_finger3_tip"};
 };
 
 // Builds the rig of a body loaded by GraspLab. Throws std::invalid_argument naming a missing part.
