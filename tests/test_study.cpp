@@ -375,6 +375,51 @@ TEST(Study, FactorsAreCrossedAndSeedsIgnoreTheMethod) {
   EXPECT_NE(trialSeed(study, conditions[0], 1), trialSeed(study, conditions[4], 1));  // object
 }
 
+// The summary's failure reasons: the trials' reasons grouped with their numbers written '#' (not
+// the digits of a name), the most frequent first, each with its first trial in condition order,
+// whatever order the rows come in; success and trials beyond a condition's count left out.
+TEST(Study, FailuresAreGroupedByTheirReasonsWithoutTheNumbers) {
+  EXPECT_EQ(reasonPattern("the object never left the table (rose -0.000002 mm)"), "the object never left the table (rose # mm)");
+  EXPECT_EQ(reasonPattern("residual 2331.48 mm, 1.5e-3 rad; joint wam_j1 at 2 of 3"), "residual # mm, # rad; joint wam_j1 at # of #");
+  EXPECT_EQ(reasonPattern("a-1 x-2.5 v1.2 e10 .5"), "a-1 x-2.5 v1.2 e10 #");
+  const CompiledStudy study = compiled(kTwoMethods);
+  const std::vector<Condition> c = expandConditions(study);
+  auto record = [](const Condition& cond, int trial, const std::string& outcome, const std::string& step, const std::string& reason) {
+    TrialRecord r;
+    r.condition_id = cond.id;
+    r.trial_index = trial;
+    r.outcome = outcome;
+    r.failed_step = step;
+    r.reason = reason;
+    return r;
+  };
+  const std::vector<TrialRecord> rows{
+      record(c[4], 0, "missed", "lift_transport", "the object never left the table (rose 2.0 mm)"),
+      record(c[0], 2, "missed", "lift_transport", "the object never left the table (rose 0.5 mm)"),
+      record(c[0], 1, "dropped", "lift_transport", "the object rose 23 mm, then fell to 0 mm"),
+      record(c[1], 0, "missed", "lift_transport", "the object never left the table (rose 7 mm)"),
+      record(c[0], 0, "success", "", ""),
+      record(c[0], 9, "missed", "lift_transport", "beyond the condition's 3 trials: not counted"),
+  };
+  const StudySummary s = summarize(study, rows);
+  ASSERT_EQ(s.failure_reasons.size(), 2u);
+  const FailureReason& top = s.failure_reasons[0];
+  EXPECT_EQ(top.outcome, "missed");
+  EXPECT_EQ(top.failed_step, "lift_transport");
+  EXPECT_EQ(top.pattern, "the object never left the table (rose # mm)");
+  EXPECT_EQ(top.trials, 3);
+  EXPECT_EQ(top.example_condition, c[0].id);  // condition order, then trial order
+  EXPECT_EQ(top.example_trial, 2);
+  EXPECT_EQ(top.example_reason, "the object never left the table (rose 0.5 mm)");
+  EXPECT_EQ(s.failure_reasons[1].outcome, "dropped");
+  EXPECT_EQ(s.failure_reasons[1].trials, 1);
+  std::vector<TrialRecord> reversed(rows.rbegin(), rows.rend());
+  EXPECT_EQ(summaryJson(summarize(study, reversed)), summaryJson(s));
+  const std::string text = failureReasonsText(s, 1);
+  EXPECT_NE(text.find("3 x missed in lift_transport: the object never left the table (rose # mm)"), std::string::npos) << text;
+  EXPECT_NE(text.find("... 1 more in summary.json"), std::string::npos) << text;
+}
+
 // The contact file: one line per contact point of a row, with the row's time and primitive; a
 // row without contacts adds nothing.
 TEST(Study, TheContactFileHasALinePerContactPoint) {

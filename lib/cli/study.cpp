@@ -202,6 +202,7 @@ Action addRun(CLI::App& app, const CommonOptions& common) {
     if (r.trials_resumed) std::cout << ", " << r.trials_resumed << " from an earlier run";
     if (r.trials_merged) std::cout << ", " << r.trials_merged << " merged";
     std::cout << ")\n\n" << summaryTable(r.summary);
+    if (const std::string why = failureReasonsText(r.summary); !why.empty()) std::cout << "\n" << why;
     std::set<std::string> methods;
     for (const ConditionSummary& c : r.summary.conditions) methods.insert(c.condition.factors.back().second);
     if (methods.size() > 1) std::cout << "\nmethods compared (against the first: difference, Fisher's exact test, and McNemar's exact test on the trials paired by seed):\n\n"

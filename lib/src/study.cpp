@@ -6,17 +6,20 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <thread>
+#include <tuple>
 
 #include "grasplab/version.hpp"
 #include "text_table.hpp"
@@ -455,6 +458,35 @@ std::array<double, 2> wilsonInterval(int k, int n, double z) {
   return {std::max(0.0, centre - half), std::min(1.0, centre + half)};
 }
 
+std::string reasonPattern(const std::string& reason) {
+  auto digit = [](char c) { return c >= '0' && c <= '9'; };
+  auto wordChar = [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; };
+  std::string out;
+  std::size_t i = 0;
+  while (i < reason.size()) {
+    const char c = reason[i];
+    // Not inside a name: "wam_j1", "e10", "rest-1" keep their digits.
+    const bool in_name = i > 0 && (wordChar(reason[i - 1]) || (reason[i - 1] == '-' && i > 1 && wordChar(reason[i - 2])));
+    const bool starts = (digit(c) || (c == '.' && i + 1 < reason.size() && digit(reason[i + 1]))) && !in_name;
+    if (!starts) {
+      // A name's digits stay whole ("v1.2" is not "v1.#").
+      const bool name_digits = digit(c) && in_name;
+      do out += reason[i++];
+      while (name_digits && i < reason.size() && (digit(reason[i]) || (reason[i] == '.' && i + 1 < reason.size() && digit(reason[i + 1]))));
+      continue;
+    }
+    if (!out.empty() && out.back() == '-' && (out.size() < 2 || !wordChar(out[out.size() - 2]))) out.pop_back();  // a sign
+    while (i < reason.size() && (digit(reason[i]) || reason[i] == '.')) ++i;
+    if (i + 1 < reason.size() && (reason[i] == 'e' || reason[i] == 'E') &&
+        (digit(reason[i + 1]) || ((reason[i + 1] == '-' || reason[i + 1] == '+') && i + 2 < reason.size() && digit(reason[i + 2])))) {
+      i += 2;
+      while (i < reason.size() && digit(reason[i])) ++i;
+    }
+    out += '#';
+  }
+  return out;
+}
+
 StudySummary summarize(const CompiledStudy& study, const std::vector<TrialRecord>& records) {
   StudySummary s;
   s.study = study.spec.name;
@@ -487,7 +519,47 @@ StudySummary summarize(const CompiledStudy& study, const std::vector<TrialRecord
     cs.in_hand_rotation_median_deg = median(turns_deg);
     s.conditions.push_back(std::move(cs));
   }
+  // Failure reasons: groups met in condition order, trial order within (the example is the
+  // first), then the most frequent first; the same however the rows were stored.
+  std::vector<const TrialRecord*> failed;
+  std::map<std::string, std::size_t> condition_order;
+  for (const ConditionSummary& c : s.conditions) condition_order.emplace(c.condition.id, condition_order.size());
+  for (const TrialRecord& r : records) {
+    auto it = condition_order.find(r.condition_id);
+    if (r.outcome != "success" && it != condition_order.end() && r.trial_index < s.conditions[it->second].condition.trials)
+      failed.push_back(&r);
+  }
+  std::sort(failed.begin(), failed.end(), [&](const TrialRecord* a, const TrialRecord* b) {
+    const std::size_t ca = condition_order.at(a->condition_id), cb = condition_order.at(b->condition_id);
+    return ca != cb ? ca < cb : a->trial_index < b->trial_index;
+  });
+  std::map<std::tuple<std::string, std::string, std::string>, std::size_t> group;
+  for (const TrialRecord* r : failed) {
+    const std::string pattern = reasonPattern(r->reason);
+    auto [it, added] = group.emplace(std::make_tuple(r->outcome, r->failed_step, pattern), s.failure_reasons.size());
+    if (added) s.failure_reasons.push_back(FailureReason{r->outcome, r->failed_step, pattern, 0, r->condition_id, r->trial_index, r->reason});
+    ++s.failure_reasons[it->second].trials;
+  }
+  std::stable_sort(s.failure_reasons.begin(), s.failure_reasons.end(),
+                   [](const FailureReason& a, const FailureReason& b) { return a.trials > b.trials; });
   return s;
+}
+
+std::string failureReasonsText(const StudySummary& summary, std::size_t lines) {
+  if (summary.failure_reasons.empty()) return "";
+  std::ostringstream o;
+  o << "failures by reason (numbers as #; trials.csv has every trial's):\n";
+  const std::size_t shown = std::min(lines, summary.failure_reasons.size());
+  for (std::size_t k = 0; k < shown; ++k) {
+    const FailureReason& f = summary.failure_reasons[k];
+    o << "  " << f.trials << " x " << f.outcome << (f.failed_step.empty() ? "" : " in " + f.failed_step) << ": "
+      << (f.pattern.empty() ? "(no reason given)" : f.pattern) << "\n      e.g. " << f.example_condition << " trial " << f.example_trial;
+    if (f.example_reason != f.pattern) o << ": " << f.example_reason;
+    o << "\n";
+  }
+  if (shown < summary.failure_reasons.size())
+    o << "  ... " << summary.failure_reasons.size() - shown << " more in summary.json (failure_reasons)\n";
+  return o.str();
 }
 
 std::string summaryJson(const StudySummary& summary) {
@@ -523,6 +595,13 @@ std::string summaryJson(const StudySummary& summary) {
                                {"in_hand_rotation_deg", {{"median", number(c.in_hand_rotation_median_deg)}, {"trials", c.in_hand_rotation_trials}}},
                                {"outcomes", outcomes}});
   }
+  j["failure_reasons"] = json::array();
+  for (const FailureReason& f : summary.failure_reasons)
+    j["failure_reasons"].push_back({{"outcome", f.outcome},
+                                    {"failed_step", f.failed_step},
+                                    {"pattern", f.pattern},
+                                    {"trials", f.trials},
+                                    {"example", {{"condition", f.example_condition}, {"trial", f.example_trial}, {"reason", f.example_reason}}}});
   return j.dump(2) + "\n";
 }
 

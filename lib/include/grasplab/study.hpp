@@ -85,6 +85,22 @@ struct ConditionSummary {
   std::vector<TrialOutcome> outcomes;             // finished trials in trial order (empty when unknown)
 };
 
+// The failures of a study grouped by failure class, failed step and reason with its numbers
+// written '#' ("the object never left the table (rose # mm)"): what the table's failure counts
+// are, in the trials' own words. The example is the group's first trial in condition order.
+struct FailureReason {
+  std::string outcome;            // failure class (trialOutcomes())
+  std::string failed_step;        // the step that failed ("" when none)
+  std::string pattern;            // the reason, each number written '#'
+  int trials = 0;
+  std::string example_condition;  // condition id
+  int example_trial = 0;          // trial index within it
+  std::string example_reason;     // that trial's reason as recorded
+};
+
+// `reason` with each number (not one inside a name such as "wam_j1") written '#'.
+std::string reasonPattern(const std::string& reason);
+
 struct StudySummary {
   std::string study;
   std::uint64_t seed = 0;
@@ -92,6 +108,7 @@ struct StudySummary {
   bool complete = false;  // every trial of every condition has a row
   std::string shard;      // "K/N" when the folder holds one shard of the study (StudyOptions), else "".
   std::vector<ConditionSummary> conditions;
+  std::vector<FailureReason> failure_reasons;  // the most frequent first
 };
 
 struct StudyResult {
@@ -119,6 +136,8 @@ std::vector<TrialRecord> readTrialRecords(const std::string& out_dir);
 StudySummary summarize(const CompiledStudy& study, const std::vector<TrialRecord>& records);
 std::string summaryJson(const StudySummary& summary);  // the summary.json document
 std::string summaryTable(const StudySummary& summary);  // the table printed on stdout
+// The most frequent failure reasons, one line each (at most `lines`; "" without failures).
+std::string failureReasonsText(const StudySummary& summary, std::size_t lines = 8);
 std::string trialsCsv(const CompiledStudy& study, const std::vector<TrialRecord>& records);
 
 // A CSV text built in memory, written whole.
