@@ -521,20 +521,17 @@ StudySummary summarize(const CompiledStudy& study, const std::vector<TrialRecord
   }
   // Failure reasons: groups met in condition order, trial order within (the example is the
   // first), then the most frequent first; the same however the rows were stored.
-  std::vector<const TrialRecord*> failed;
   std::map<std::string, std::size_t> condition_order;
   for (const ConditionSummary& c : s.conditions) condition_order.emplace(c.condition.id, condition_order.size());
+  std::vector<std::tuple<std::size_t, int, const TrialRecord*>> failed;  // condition index, trial, row
   for (const TrialRecord& r : records) {
     auto it = condition_order.find(r.condition_id);
     if (r.outcome != "success" && it != condition_order.end() && r.trial_index < s.conditions[it->second].condition.trials)
-      failed.push_back(&r);
+      failed.emplace_back(it->second, r.trial_index, &r);
   }
-  std::sort(failed.begin(), failed.end(), [&](const TrialRecord* a, const TrialRecord* b) {
-    const std::size_t ca = condition_order.at(a->condition_id), cb = condition_order.at(b->condition_id);
-    return ca != cb ? ca < cb : a->trial_index < b->trial_index;
-  });
+  std::sort(failed.begin(), failed.end());
   std::map<std::tuple<std::string, std::string, std::string>, std::size_t> group;
-  for (const TrialRecord* r : failed) {
+  for (const auto& [condition, trial, r] : failed) {
     const std::string pattern = reasonPattern(r->reason);
     auto [it, added] = group.emplace(std::make_tuple(r->outcome, r->failed_step, pattern), s.failure_reasons.size());
     if (added) s.failure_reasons.push_back(FailureReason{r->outcome, r->failed_step, pattern, 0, r->condition_id, r->trial_index, r->reason});

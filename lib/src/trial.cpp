@@ -45,6 +45,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
+// The arm's configuration at the start of a trial (rad): the descriptor's, or the WAM's palm-down.
+const std::vector<double>& armStartJoints(const ExperimentSpec& spec) {
+  return spec.launch.arm_start_rad.empty() ? wamPalmDownJoints() : spec.launch.arm_start_rad;
+}
+
 // An object whose centre of mass is this far below where it lay on the table has left the table
 // (no object rests on the table with its centre of mass 5 cm lower than it started).
 constexpr double kFallenOffTheTableM = 0.05;
@@ -156,7 +161,7 @@ void checkSceneLayout(const ExperimentSpec& spec, const CompiledStudy& compiled,
       params.fingers = spec.hand;
       const RobotSession session(world, robot, params, spec.scene.rig);
       const std::size_t arm_joints = session.rig().arm_links.size();
-      const std::size_t start = spec.launch.arm_start_rad.empty() ? wamPalmDownJoints().size() : spec.launch.arm_start_rad.size();
+      const std::size_t start = armStartJoints(spec).size();
       if (start != arm_joints)
         problems.add(specLocation(spec, SourceLocation{}, "launch.arm_start_rad"),
                      (spec.launch.arm_start_rad.empty() ? "not given, and the default (the WAM's) has " : "has ") + std::to_string(start) +
@@ -604,7 +609,7 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
   const btTransform surface = supportSurfaceFrame(table, spec.scene.support_surface);
   const btVector3 normal = surface.getBasis().getColumn(2);
   Body& robot = world.addBody(study.robot, btTransform::getIdentity(), BodyOptions{"robot", true, true});
-  const std::vector<double>& start = spec.launch.arm_start_rad.empty() ? wamPalmDownJoints() : spec.launch.arm_start_rad;
+  const std::vector<double>& start = armStartJoints(spec);
 
   // --- The object, placed from the trial's placement stream.
   const PlacementSpec& region = object_spec.placement;

@@ -440,9 +440,8 @@ Body& World::addBody(std::shared_ptr<const RobotModel> model_ptr, const btTransf
   Impl& w = *impl_;
   const RobotModel& model = *model_ptr;
   const Link& root = model.links.at(0);
-  if (!options.fixed_base && root.inertial.mass_kg <= 0.0)
-    throw InputError(SourceLocation{model.source_file, root.source_line, 0, "link '" + root.name + "'"},
-                     "a free body needs a positive mass on its root link");
+  if (!options.fixed_base)
+    if (const std::optional<Diagnostic> not_free = freeBodyProblem(model)) throw InputError({*not_free});
   auto body = std::unique_ptr<Body>(new Body());
   body->model_ = model_ptr;
   body->name_ = options.name.empty() ? model.name : options.name;
