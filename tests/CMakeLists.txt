@@ -42,7 +42,7 @@ set_tests_properties(install.find_package PROPERTIES LABELS unit TIMEOUT 600 RUN
 # Test plugins for the host (not on any default plugin path): deliberately broken ones, and one
 # that finishes in its first cycle with a command.
 set(GRASPLAB_TEST_PLUGIN_DIR ${CMAKE_CURRENT_BINARY_DIR}/plugins)
-set(broken_kinds wrong_abi wrong_size throws_in_update nan_command never_finishes finishes_at_once)
+set(broken_kinds wrong_abi wrong_size throws_in_update nan_command never_finishes finishes_at_once refuses_configure)
 set(kind_index 1)
 foreach(kind ${broken_kinds})
   add_library(broken_${kind} MODULE plugins/broken_plugins.cpp)

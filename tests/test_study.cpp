@@ -962,6 +962,8 @@ steps = [{ plugin = "broken_throws_in_update" }, { plugin = "compliant_landing" 
 steps = [{ plugin = "broken_nan_command" }]
 [methods.forever]
 steps = [{ plugin = "broken_never_finishes", time_budget_s = 0.5 }]
+[methods.refuses]
+steps = [{ plugin = "broken_refuses_configure" }]
 [methods.fine]
 steps = [{ plugin = "compliant_landing", role = "landing" }]
 )toml",
@@ -986,10 +988,44 @@ steps = [{ plugin = "compliant_landing", role = "landing" }]
   EXPECT_EQ(by_method["throws"]["plugin_error"], 2);
   EXPECT_EQ(by_method["nan"]["plugin_error"], 2);
   EXPECT_EQ(by_method["forever"]["timeout"], 2);
+  EXPECT_EQ(by_method["refuses"]["plugin_error"], 2);
+  int refusals = 0;
   for (const TrialRecord& t : readTrialRecords(dir))
     if (t.outcome == "plugin_error") {
       EXPECT_FALSE(t.reason.empty());
+      if (t.reason.find("broken_refuses_configure: configure failed: deliberately refuses every parameter set") != std::string::npos) ++refusals;
     }
+  EXPECT_EQ(refusals, 2);
+}
+
+// A trial that throws outside any plugin (here its world cannot be built: the object's model, put
+// into the compiled study by hand past the set-up's checks, has a massless root) ends as
+// sim_error with the exception's message, not as a plugin's fault, and never throws.
+TEST(Study, ATrialWhoseWorldCannotBeBuiltEndsAsSimError) {
+  ExperimentSpec spec = parseExperiment(R"toml(
+[study]
+name = "unbuildable"
+trials_per_condition = 1
+[objects.pen]
+asset = "objects/pen.urdf"
+[preshapes.cup]
+[methods.landing]
+steps = [{ plugin = "compliant_landing", role = "landing" }]
+)toml",
+                                        "unbuildable.toml");
+  spec.asset_directory = test::assetPath("");
+  CompiledStudy study = compileStudy(spec, PluginRegistry({GRASPLAB_BUILT_PLUGIN_DIR}));
+  const std::string urdf = ::testing::TempDir() + "grasplab_massless_root.urdf";
+  std::ofstream(urdf) << R"(<robot name="massless_root">
+  <link name="base_link"><collision><geometry><box size="0.1 0.02 0.02"/></geometry></collision></link>
+</robot>)";
+  study.objects[0] = loadUrdfFile(urdf, test::options());
+  TrialRecord r;
+  ASSERT_NO_THROW(r = runTrial(study, expandConditions(study).front(), 0));
+  EXPECT_EQ(r.outcome, "sim_error");
+  EXPECT_NE(r.reason.find("the trial could not be simulated: "), std::string::npos) << r.reason;
+  EXPECT_NE(r.reason.find("massless"), std::string::npos) << r.reason;
+  EXPECT_EQ(r.seed, trialSeed(study, expandConditions(study).front(), 0));
 }
 
 }  // namespace
@@ -1183,11 +1219,44 @@ namespace {
 // The launch keeps the pre-shaped hand above the perceived object (launch.clearance_m): asked
 // for fingertip centres at the table top (hover 0, the pads 9 mm into it), the launch rises until
 // the hand's lowest point is 5 mm over the Maglite's 56 mm head, and the landing goes on from
-// there. With the clearance off, the same launch is refused (plan_failed at step launch).
+// there. With the clearance off, the study is refused at set-up: every launch starts in the table.
 double sampleNamed(const TrialRecord& r, const std::string& name) {
   for (const auto& [key, value] : r.samples)
     if (key == name) return value;
   return std::nan("");
+}
+
+// The set-up's reach check: a table so far that the launch over the middle of the placement is
+// out of the arm's reach refuses the study, naming the object; one where only the far corners
+// are out of reach runs, with a note saying so, and the trials placed there are plan_failed.
+TEST(Launch, AStudyWhoseLaunchesAreOutOfReachIsRefusedAndOnePartlyOutOfReachNoted) {
+  auto descriptor = [](double table_x) {
+    return "[study]\nname = \"reach\"\ntrials_per_condition = 1\n[scene]\ntable_position_m = [" + std::to_string(table_x) +
+           ", 0.0, 0.10]\n[objects.pen]\nasset = \"objects/pen.urdf\"\ncenter_m = [-0.19, 0.0]\nhalf_size_m = [0.08, 0.08]\n"
+           "[preshapes.cup]\n[methods.landing]\nsteps = [{ plugin = \"compliant_landing\", role = \"landing\" }]\n";
+  };
+  const PluginRegistry plugins({GRASPLAB_BUILT_PLUGIN_DIR});
+  auto compile = [&](double table_x) {
+    ExperimentSpec spec = parseExperiment(descriptor(table_x), "reach.toml");
+    spec.asset_directory = test::assetPath("");
+    return compileStudy(spec, plugins);
+  };
+  auto reachNotes = [](const CompiledStudy& study) {
+    int n = 0;
+    for (const std::string& note : study.notes) n += note.find("of the placement rectangle's 4 corners") != std::string::npos;
+    return n;
+  };
+  EXPECT_EQ(reachNotes(compile(0.75)), 0) << "the shipped layout is within reach everywhere";
+  const CompiledStudy partly = compile(1.0);
+  EXPECT_EQ(reachNotes(partly), 1);
+  try {
+    (void)compile(1.15);
+    ADD_FAILURE() << "a study whose every launch is out of reach was accepted";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("reach.toml:6:1: objects.pen: with pre-shape 'cup' the launch above the middle of the placement"), std::string::npos) << what;
+    EXPECT_NE(what.find("the palm pose is out of reach"), std::string::npos) << what;
+  }
 }
 
 TEST(Launch, RisesUntilTheHandIsClearOfThePerceivedObject) {
@@ -1215,12 +1284,17 @@ steps = [{ plugin = "compliant_landing", role = "landing", time_budget_s = 6 }]
   EXPECT_NE(risen.failed_step, "launch") << risen.reason;
   EXPECT_EQ(risen.outcome, "success") << risen.reason;
 
+  // Without the clearance every launch would put the pads into the table: the study is refused
+  // before any trial (the set-up's launch check, naming the object and the pre-shape).
   spec.launch.clearance_m = 0.0;
-  const CompiledStudy unchecked = compileStudy(spec, plugins);
-  const TrialRecord refused = runTrial(unchecked, expandConditions(unchecked).front(), 0);
-  EXPECT_EQ(sampleNamed(refused, "launch_rise_m"), 0.0);
-  EXPECT_EQ(refused.outcome, "plan_failed");
-  EXPECT_EQ(refused.failed_step, "launch") << refused.reason;
+  try {
+    (void)compileStudy(spec, plugins);
+    ADD_FAILURE() << "a study whose every launch starts inside the table was accepted";
+  } catch (const InputError& e) {
+    const std::string what = e.what();
+    EXPECT_NE(what.find("objects.maglite: with pre-shape 'cup' the launch above the middle of the placement"), std::string::npos) << what;
+    EXPECT_NE(what.find("the robot would start inside 'table'"), std::string::npos) << what;
+  }
 }
 
 }  // namespace

@@ -6,6 +6,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <iomanip>
+#include <sstream>
 #include <stdexcept>
 
 #include "grasplab/ground_truth.hpp"
@@ -72,8 +74,12 @@ bool RobotSession::placePalm(const btTransform& palm_world, std::string* why) {
   arm_->refreshPayload();
   arm_->reset(encoders_->positions());
   if (pos_error > 1e-4 || rot_error > 1e-3) {
-    if (why) *why = "the palm pose is out of reach (residual " + std::to_string(pos_error * 1e3) + " mm, " +
-                    std::to_string(rot_error * 180.0 / M_PI) + " deg)";
+    if (why) {
+      std::ostringstream msg;
+      msg << std::fixed << std::setprecision(1) << "the palm pose is out of reach (residual " << pos_error * 1e3 << " mm, "
+          << rot_error * 180.0 / M_PI << " deg)";
+      *why = msg.str();
+    }
     return false;
   }
   // A launch that puts the arm or hand inside the object or the table is no launch: the solver
@@ -84,9 +90,11 @@ bool RobotSession::placePalm(const btTransform& palm_world, std::string* why) {
         *std::min_element(deep.begin(), deep.end(), [](const ContactPoint& a, const ContactPoint& b) { return a.distance_m < b.distance_m; });
     const Body& other = world_.body(worst.body_b);
     if (why) {
-      *why = "the robot would start inside '" + other.name() + "' (" + robot_.model().links[static_cast<std::size_t>(worst.link_a)].name +
-             " " + std::to_string(-worst.distance_m * 1e3) + " mm into " +
-             other.model().links[static_cast<std::size_t>(worst.link_b)].name + ")";
+      std::ostringstream msg;
+      msg << std::fixed << std::setprecision(1) << "the robot would start inside '" << other.name() << "' ("
+          << robot_.model().links[static_cast<std::size_t>(worst.link_a)].name << " " << -worst.distance_m * 1e3 << " mm into "
+          << other.model().links[static_cast<std::size_t>(worst.link_b)].name << ")";
+      *why = msg.str();
     }
     return false;
   }

@@ -822,19 +822,8 @@ StudyResult runStudy(const CompiledStudy& study, const StudyOptions& options) {
       const Job& job = jobs[k];
       const bool traced = options.trace_trials < 0 || job.trial < options.trace_trials;
       TraceCsv buffer;
-      TrialRecord rec;
-      try {
-        rec = runTrial(study, *job.condition, job.trial, traced ? TraceSink([&buffer](const TraceRow& r) { buffer.add(r); }) : TraceSink{});
-      } catch (const std::exception& e) {
-        // A plugin that refuses to configure, or anything else a trial cannot survive, ends that
-        // trial only.
-        rec = TrialRecord{};
-        rec.condition_id = job.condition->id;
-        rec.trial_index = job.trial;
-        rec.seed = trialSeed(study, *job.condition, job.trial);
-        rec.outcome = "plugin_error";
-        rec.reason = e.what();
-      }
+      // runTrial ends a plugin's or the simulation's failure as that trial's outcome.
+      const TrialRecord rec = runTrial(study, *job.condition, job.trial, traced ? TraceSink([&buffer](const TraceRow& r) { buffer.add(r); }) : TraceSink{});
       try {
         if (traced) buffer.write(dir + "/traces/" + traceFileName(*job.condition, job.trial));
         std::lock_guard<std::mutex> guard(mutex);

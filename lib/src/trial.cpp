@@ -115,11 +115,130 @@ void addAll(DiagnosticList& problems, const InputError& e) {
   for (const Diagnostic& d : e.diagnostics()) problems.add(d.where, d.message);
 }
 
+// How far (m) a launch rises along the perceived table normal so that the pre-shaped hand `q` at
+// `palm` has its lowest point `launch.clearance_m` above the perceived object's highest point; 0
+// when it already has, at most `launch.max_rise_m`. The hand moves rigidly with the hover height,
+// so its clearance grows by exactly the rise.
+double launchRise(const GeometricGraspPlanner& geometry, const btTransform& palm, const HandConfiguration& q,
+                  const Perception& perception, const LaunchSpec& launch) {
+  const btVector3& up = perception.surface_normal;
+  const btVector3 over_object = perception.surface_point + up * geometry.objectTop(perception.object_pose, perception.surface_point, up);
+  const double short_by = launch.clearance_m - geometry.tableClearance(palm, q, over_object, up);
+  return short_by > 0.0 ? std::min(short_by, launch.max_rise_m) : 0.0;
+}
+
+// The palm pose of a trial's launch (paper Section V), world frame: the hand in its current
+// pre-shape (`tips_in_palm`, palm frame, m) centred above the perceived grasp site of
+// `study.objects[object]`, palm x along the site's x, the fingertip plane `hover_m` above the
+// perceived table, tilted by `tilt_rad` about the horizontal axis `tilt_axis_angle_rad` from the
+// true support surface's x; then risen along the perceived normal until the pre-shaped hand
+// clears the perceived object (LaunchSpec::clearance_m). *rise_m: that rise, m.
+btTransform trialLaunchPalm(const CompiledStudy& study, std::size_t object, const PreshapeSpec& preshape,
+                            const std::array<btVector3, 3>& tips_in_palm, const Perception& perception, const btTransform& surface,
+                            double tilt_rad, double tilt_axis_angle_rad, double* rise_m) {
+  const LaunchSpec& spec = study.spec.launch;
+  const btTransform perceived_site = perception.object_pose * graspSiteInLink(*study.objects[object]);
+  const btVector3 sx = surface.getBasis().getColumn(0), sy = surface.getBasis().getColumn(1);
+  LaunchRequest launch;
+  launch.target_world = perceived_site.getOrigin();
+  launch.x_hint_world = perceived_site.getBasis().getColumn(0);
+  launch.surface_point = perception.surface_point;
+  launch.surface_normal = perception.surface_normal;
+  launch.hover_m = spec.hover_m;
+  launch.tilt_rad = tilt_rad;
+  launch.tilt_axis_world = sx * std::cos(tilt_axis_angle_rad) + sy * std::sin(tilt_axis_angle_rad);
+  btTransform palm = launchPalmPose(tips_in_palm, launch);
+  double rise = 0.0;
+  // Clear of the perceived object (perception only; the check against the true scene is placePalm's).
+  if (spec.clearance_m > 0.0 && object < study.planners.size()) {
+    const GeometricGraspPlanner& geometry = *study.planners[object];
+    rise = launchRise(geometry, palm, geometry.coupledConfiguration(preshape.spread_rad, preshape.inner_rad), perception, spec);
+    if (rise > 0.0) {
+      launch.hover_m = spec.hover_m + rise;
+      palm = launchPalmPose(tips_in_palm, launch);
+    }
+  }
+  if (rise_m) *rise_m = rise;
+  return palm;
+}
+
+// Puts the arm's joints (`arm_links`, rig.hpp) at `q` (rad), at rest.
+void resetArm(Body& robot, const std::vector<int>& arm_links, const std::vector<double>& q) {
+  for (std::size_t k = 0; k < q.size(); ++k)
+    robot.resetJointPosition(robot.model().links[static_cast<std::size_t>(arm_links[k] + 1)].parent_joint, q[k]);
+}
+
+// Every trial of an (object, pre-shape) pair would end plan_failed when the launch above the
+// middle of the object's placement (the rectangle's centre, the middle of its yaw range, the
+// middle of the launch tilt range, exact perception) cannot be taken from the arm's start in any
+// natural pose the object is drawn in: a table or placement out of the arm's reach, or a
+// pre-shape that puts the hand into the table. That is a problem; a launch that fails only over
+// some of the rectangle's corners is a note (those trials are plan_failed, an outcome).
+void checkLaunchReach(const ExperimentSpec& spec, const CompiledStudy& compiled, Body& robot, RobotSession& session,
+                      const btTransform& surface, DiagnosticList& problems, std::vector<std::string>& notes) {
+  const btVector3 up = surface.getBasis().getColumn(2);
+  const double tilt = 0.5 * (spec.launch.tilt_rad[0] + spec.launch.tilt_rad[1]);
+  for (std::size_t k = 0; k < spec.objects.size() && k < compiled.objects.size(); ++k) {
+    if (!compiled.objects[k]) continue;
+    const ObjectSpec& o = spec.objects[k];
+    const RobotModel& model = *compiled.objects[k];
+    std::vector<int> poses = o.natural_poses;
+    if (k < compiled.natural_pose_chances.size() && !compiled.natural_pose_chances[k].empty()) {
+      poses.clear();
+      for (std::size_t p = 0; p < compiled.natural_pose_chances[k].size(); ++p) poses.push_back(static_cast<int>(p));
+    }
+    const PlacementSpec& place = o.placement;
+    const btQuaternion yaw(btVector3(0, 0, 1), 0.5 * (place.yaw_rad[0] + place.yaw_rad[1]));
+    for (const PreshapeSpec& preshape : spec.preshapes) {
+      session.setPreshape(HandPreshape{preshape.spread_rad, preshape.inner_rad});
+      // Whether the launch over table-frame point (x, y) can be taken in some natural pose; why not.
+      auto reachable = [&](double x, double y, std::string& why) {
+        const btTransform on_table = surface * btTransform(yaw, btVector3(x, y, 0.0));
+        for (int pose : poses) {
+          if (pose < 0 || pose >= static_cast<int>(model.natural_poses.size())) continue;
+          Perception exact;
+          exact.object_pose = restingPose(model, pose, on_table);
+          exact.surface_point = surface.getOrigin();
+          exact.surface_normal = up;
+          resetArm(robot, session.rig().arm_links, armStartJoints(spec));
+          const btTransform palm = trialLaunchPalm(compiled, k, preshape, fingertipsInPalm(session.rig()), exact, surface, tilt, 0.0, nullptr);
+          if (session.placePalm(palm, &why)) return true;
+        }
+        return why.empty();  // no pose to try: reported elsewhere
+      };
+      std::string why;
+      if (!reachable(place.center_m[0], place.center_m[1], why)) {
+        problems.add(specLocation(spec, o.where, "objects." + o.name),
+                     "with pre-shape '" + preshape.name + "' the launch above the middle of the placement (exact perception) fails: " + why +
+                         "; every trial would end plan_failed (table_position_m, the placement's center_m and launch.hover_m place it)");
+        continue;
+      }
+      int failed_corners = 0;
+      std::string first_why;
+      if (place.half_size_m[0] > 0.0 || place.half_size_m[1] > 0.0)
+        for (int corner = 0; corner < 4; ++corner) {
+          const double x = place.center_m[0] + ((corner & 1) ? place.half_size_m[0] : -place.half_size_m[0]);
+          const double y = place.center_m[1] + ((corner & 2) ? place.half_size_m[1] : -place.half_size_m[1]);
+          why.clear();
+          if (!reachable(x, y, why)) {
+            if (first_why.empty()) first_why = why;
+            ++failed_corners;
+          }
+        }
+      if (failed_corners > 0)
+        notes.push_back("objects." + o.name + ": with pre-shape '" + preshape.name + "' the launch over " + std::to_string(failed_corners) +
+                        " of the placement rectangle's 4 corners (exact perception) fails (" + first_why +
+                        "); trials placed near there will be plan_failed");
+    }
+  }
+}
+
 // Mistakes of a scene's layout that every trial would fail on, found in a world built once: the
 // table through the robot's fixed base (no arm motion leaves it; each launch would be
-// plan_failed), and an object's placement rectangle with a corner off the table top (a ray down
-// onto the table within 2 mm of its support surface at each corner), whose objects would fall.
-void checkSceneLayout(const ExperimentSpec& spec, const CompiledStudy& compiled, DiagnosticList& problems) {
+// plan_failed), an object's placement rectangle with a corner off the table top (a ray down
+// onto the table within 2 mm of its support surface at each corner), whose objects would fall, a
+// robot that is not the hand-arm rig, and launches the arm cannot take (checkLaunchReach).
+void checkSceneLayout(const ExperimentSpec& spec, const CompiledStudy& compiled, DiagnosticList& problems, std::vector<std::string>& notes) {
   try {
     World world(spec.physics, compiled.materials);
     Body& table = world.addBody(compiled.table, tablePose(spec.scene), BodyOptions{"table", true, false});
@@ -159,13 +278,15 @@ void checkSceneLayout(const ExperimentSpec& spec, const CompiledStudy& compiled,
     try {
       SessionParams params;
       params.fingers = spec.hand;
-      const RobotSession session(world, robot, params, spec.scene.rig);
+      RobotSession session(world, robot, params, spec.scene.rig);
       const std::size_t arm_joints = session.rig().arm_links.size();
       const std::size_t start = armStartJoints(spec).size();
       if (start != arm_joints)
         problems.add(specLocation(spec, SourceLocation{}, "launch.arm_start_rad"),
                      (spec.launch.arm_start_rad.empty() ? "not given, and the default (the WAM's) has " : "has ") + std::to_string(start) +
                          " values; the arm of '" + spec.scene.robot + "' has " + std::to_string(arm_joints) + " joints");
+      else
+        checkLaunchReach(spec, compiled, robot, session, surface, problems, notes);
     } catch (const std::exception& e) {
       problems.add(specLocation(spec, SourceLocation{}, spec.key_locations.count("scene.rig") ? "scene.rig" : "scene.robot"),
                    "'" + spec.scene.robot + "' cannot be driven as the hand-arm rig that GraspLab's sensors and controllers need: " + e.what());
@@ -273,22 +394,6 @@ int chooseNaturalPose(const std::vector<int>& indices, const std::vector<double>
   return k;
 }
 
-namespace {
-
-// How far (m) a launch rises along the perceived table normal so that the pre-shaped hand `q` at
-// `palm` has its lowest point `launch.clearance_m` above the perceived object's highest point; 0
-// when it already has, at most `launch.max_rise_m`. The hand moves rigidly with the hover height,
-// so its clearance grows by exactly the rise.
-double launchRise(const GeometricGraspPlanner& geometry, const btTransform& palm, const HandConfiguration& q,
-                  const Perception& perception, const LaunchSpec& launch) {
-  const btVector3& up = perception.surface_normal;
-  const btVector3 over_object = perception.surface_point + up * geometry.objectTop(perception.object_pose, perception.surface_point, up);
-  const double short_by = launch.clearance_m - geometry.tableClearance(palm, q, over_object, up);
-  return short_by > 0.0 ? std::min(short_by, launch.max_rise_m) : 0.0;
-}
-
-}  // namespace
-
 CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plugins) {
   DiagnosticList problems;
   CompiledStudy out;
@@ -379,7 +484,6 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
     problems.add(at("scene.support_surface"), "the table '" + spec.scene.table + "' declares " +
                                                   std::to_string(out.table->support_surfaces.size()) + " support surface(s); index " +
                                                   std::to_string(spec.scene.support_surface) + " does not exist");
-  if (out.robot && out.table && problems.empty()) checkSceneLayout(spec, out, problems);
 
   std::set<std::string> object_names;
   for (const ObjectSpec& o : spec.objects) {
@@ -484,6 +588,8 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
         break;
       }
     }
+  // Checked in one world built here, once every model is loaded.
+  if (out.robot && out.table && problems.empty()) checkSceneLayout(spec, out, problems, out.notes);
   problems.throwIfAny();
   return out;
 }
@@ -572,7 +678,9 @@ std::uint64_t trialSeed(const CompiledStudy& study, const Condition& condition, 
   return deriveSeed(s, static_cast<std::uint64_t>(trial_index));
 }
 
-TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int trial_index, const TraceSink& trace) {
+namespace {
+
+TrialRecord runTrialOrThrow(const CompiledStudy& study, const Condition& condition, int trial_index, const TraceSink& trace) {
   const auto wall_start = std::chrono::steady_clock::now();
   const ExperimentSpec& spec = study.spec;
   const ObjectSpec& object_spec = spec.objects[static_cast<std::size_t>(condition.object)];
@@ -644,8 +752,7 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
     rec.failed_step = "launch";
     return rec;
   }
-  for (std::size_t k = 0; k < start.size(); ++k)
-    robot.resetJointPosition(robot.model().links[static_cast<std::size_t>(arm_links[k] + 1)].parent_joint, start[k]);
+  resetArm(robot, arm_links, start);
   // A placement that puts the object into the robot (a long object whose end reaches the arm's
   // base) cannot be simulated honestly: the solver would throw the two apart. Deeper than the
   // collision margin counts.
@@ -686,30 +793,11 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
   session.setPreshape(HandPreshape{preshape.spread_rad, preshape.inner_rad});
 
   // --- Launch: above the perceived grasp frame, fingertip plane parallel to the perceived table.
-  const btTransform site_local = graspSiteInLink(object_model);
-  const btTransform perceived_site = perceived_object * site_local;
   const double launch_tilt = launch_rng.uniform(spec.launch.tilt_rad[0], spec.launch.tilt_rad[1]);
   const double launch_axis_angle = launch_rng.uniform(0.0, 2.0 * M_PI);
-  LaunchRequest launch;
-  launch.target_world = perceived_site.getOrigin();
-  launch.x_hint_world = perceived_site.getBasis().getColumn(0);
-  launch.surface_point = perception.surface_point;
-  launch.surface_normal = perception.surface_normal;
-  launch.hover_m = spec.launch.hover_m;
-  launch.tilt_rad = launch_tilt;
-  launch.tilt_axis_world = sx * std::cos(launch_axis_angle) + sy * std::sin(launch_axis_angle);
-  const std::array<btVector3, 3> tips_in_palm = fingertipsInPalm(session.rig());
-  btTransform palm = launchPalmPose(tips_in_palm, launch);
-  // Clear of the perceived object (perception only; the check against the true scene follows).
   double launch_rise = 0.0;
-  if (spec.launch.clearance_m > 0.0 && static_cast<std::size_t>(condition.object) < study.planners.size()) {
-    const GeometricGraspPlanner& geometry = *study.planners[static_cast<std::size_t>(condition.object)];
-    launch_rise = launchRise(geometry, palm, geometry.coupledConfiguration(preshape.spread_rad, preshape.inner_rad), perception, spec.launch);
-    if (launch_rise > 0.0) {
-      launch.hover_m = spec.launch.hover_m + launch_rise;
-      palm = launchPalmPose(tips_in_palm, launch);
-    }
-  }
+  const btTransform palm = trialLaunchPalm(study, static_cast<std::size_t>(condition.object), preshape, fingertipsInPalm(session.rig()),
+                                           perception, surface, launch_tilt, launch_axis_angle, &launch_rise);
   rec.samples.insert(rec.samples.end(),
                      {{"launch_tilt_rad", launch_tilt}, {"launch_tilt_axis_rad", launch_axis_angle}, {"launch_rise_m", launch_rise}});
   std::string why;
@@ -928,6 +1016,23 @@ TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int
   }
   finish("success", "");
   return rec;
+}
+
+}  // namespace
+
+TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int trial_index, const TraceSink& trace) {
+  try {
+    return runTrialOrThrow(study, condition, trial_index, trace);
+  } catch (const std::exception& e) {
+    TrialRecord rec;
+    rec.condition_id = condition.id;
+    rec.trial_index = trial_index;
+    rec.seed = trialSeed(study, condition, trial_index);
+    const bool plugin = dynamic_cast<const PluginError*>(&e) != nullptr;
+    rec.outcome = plugin ? "plugin_error" : "sim_error";
+    rec.reason = plugin ? e.what() : std::string("the trial could not be simulated: ") + e.what();
+    return rec;
+  }
 }
 
 }  // namespace grasplab

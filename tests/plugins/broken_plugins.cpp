@@ -1,5 +1,6 @@
-// Test plugins for the host, one library per BROKEN_KIND: deliberately broken ones (1-5), and one
-// that finishes in its first cycle with a command (6).
+// Test plugins for the host, one library per BROKEN_KIND: deliberately broken ones (1-5), one
+// that finishes in its first cycle with a command (6), and one that refuses its parameters when
+// configured (7).
 #include <grasplab/primitive.hpp>
 
 #include <limits>
@@ -19,6 +20,11 @@ class Faulty final : public grasplab::plugin::Primitive {
     i.command_channels = GRASPLAB_COMMAND_HAND_TWIST | GRASPLAB_COMMAND_FINGER_TARGETS;
     return i;
   }
+#if BROKEN_KIND == 7
+  void configure(const grasplab::plugin::Parameters&) override {
+    throw std::invalid_argument("deliberately refuses every parameter set");
+  }
+#endif
   void start(const grasplab::plugin::SensorFrame&) override {}
   grasplab::plugin::Status update(const grasplab::plugin::SensorFrame& frame, double, grasplab::plugin::Command& command) override {
 #if BROKEN_KIND == 3

@@ -165,8 +165,10 @@ struct TraceRow {
 };
 using TraceSink = std::function<void(const TraceRow&)>;
 
-// Runs one trial. Never throws for what happens inside the simulation: plugin errors, timeouts
-// and blow-ups become outcomes.
+// Runs one trial. Never throws for what happens inside the trial: plugin errors, timeouts and
+// blow-ups become outcomes; a plugin that cannot be created or configured ends as plugin_error,
+// any other exception (a world or controller that cannot be built or run) as sim_error, with
+// the exception's message as the reason.
 TrialRecord runTrial(const CompiledStudy& study, const Condition& condition, int trial_index, const TraceSink& trace = {});
 
 // Every outcome a trial can have, "success" first.
