@@ -1,12 +1,16 @@
 // Resting poses computed from collision geometry (resting_poses.hpp): against closed forms for
 // a box, a cylinder and a sphere, against the natural poses the shipped objects declare, and in
-// Bullet (an object put down in a computed pose stays there); and the default grasp site of an
-// object without one (scene.hpp).
+// Bullet (an object put down in a computed pose stays there); the default grasp site of an
+// object without one, and the computed top of a table that declares no support surface (scene.hpp).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <fstream>
+#include <iterator>
+#include <optional>
+#include <string>
 
 #include "grasplab/resting_poses.hpp"
 #include "grasplab/scene.hpp"
@@ -188,6 +192,53 @@ TEST(DefaultGraspSite, IsAtTheCentreOfMassAlongTheLongAxis) {
   const auto ball = fromXml("ball", "<mass value=\"0.06\"/><inertia ixx=\"1.5e-5\" ixy=\"0\" ixz=\"0\" iyy=\"1.5e-5\" iyz=\"0\" izz=\"1.5e-5\"/>",
                             "<collision><geometry><sphere radius=\"0.025\"/></geometry></collision>");
   EXPECT_EQ(graspSiteInLink(*ball).getRotation(), btQuaternion::getIdentity());
+}
+
+// tests/data/tables/ros_table.urdf: a table as ROS packages describe one (a frame on the floor, a
+// 1.2 x 0.8 x 0.04 m top 0.70 m up and 0.1 m along x, four legs, no GraspLab extensions), with
+// its top's <geometry> replaced by `top_geometry` when given.
+std::shared_ptr<const RobotModel> rosTable(const std::string& top_geometry = "") {
+  std::ifstream file(test::dataPath("data/tables/ros_table.urdf"));
+  std::string xml((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  const std::string box = "<box size=\"1.2 0.8 0.04\"/></geometry></collision>";
+  if (!top_geometry.empty()) xml.replace(xml.find(box), box.size(), top_geometry + "</geometry></collision>");
+  return loadUrdfString(xml, "ros_table.urdf", ".", test::options());
+}
+
+TEST(TableTop, ATableWithoutASupportSurfaceHasTheTopOfItsGeometry) {
+  const auto rectangular = rosTable();
+  ASSERT_TRUE(rectangular->support_surfaces.empty());
+  std::array<double, 2> extent{};
+  const std::optional<SupportSurface> top = topSupportSurface(*rectangular, &extent);
+  ASSERT_TRUE(top);
+  EXPECT_EQ(top->link, rectangular->root_link);
+  // The box's top face: 0.70 + 0.02 m up, centred over the top link's origin (0.1, 0), 1.2 x 0.8 m.
+  EXPECT_NEAR(top->point.x(), 0.1, 1e-9);
+  EXPECT_NEAR(top->point.y(), 0.0, 1e-9);
+  EXPECT_NEAR(top->point.z(), 0.72, 1e-9);
+  EXPECT_NEAR(top->normal.z(), 1.0, 1e-12);
+  EXPECT_NEAR(extent[0], 1.2, 1e-9);
+  EXPECT_NEAR(extent[1], 0.8, 1e-9);
+  // A round top: its rim's points (48 around) span the diameter to within cos(3.75 deg).
+  const auto round = rosTable("<cylinder radius=\"0.45\" length=\"0.04\"/>");
+  const std::optional<SupportSurface> round_top = topSupportSurface(*round, &extent);
+  ASSERT_TRUE(round_top);
+  EXPECT_NEAR(round_top->point.z(), 0.72, 1e-9);
+  EXPECT_NEAR(round_top->point.x(), 0.1, 1e-9);
+  EXPECT_NEAR(extent[0], 0.9, 0.003);
+  EXPECT_NEAR(extent[1], 0.9, 0.003);
+  // The shipped table's computed top is the surface it declares.
+  const auto shipped = test::load("scenes/table.urdf");
+  ASSERT_EQ(shipped->support_surfaces.size(), 1u);
+  const std::optional<SupportSurface> shipped_top = topSupportSurface(*shipped);
+  ASSERT_TRUE(shipped_top);
+  EXPECT_EQ(shipped_top->link, shipped->support_surfaces[0].link);
+  EXPECT_NEAR((shipped_top->point - shipped->support_surfaces[0].point).length(), 0.0, 1e-9);
+  EXPECT_NEAR(shipped_top->normal.dot(shipped->support_surfaces[0].normal), 1.0, 1e-12);
+  // Nothing to stand on: no top.
+  const auto bare = loadUrdfString("<robot name=\"bare\"><link name=\"a\"><inertial><mass value=\"1\"/><inertia ixx=\"1\" iyy=\"1\" izz=\"1\" ixy=\"0\" ixz=\"0\" iyz=\"0\"/></inertial></link></robot>",
+                                   "bare.urdf", ".", test::options());
+  EXPECT_FALSE(topSupportSurface(*bare));
 }
 
 }  // namespace

@@ -1259,6 +1259,27 @@ TEST(Launch, AStudyWhoseLaunchesAreOutOfReachIsRefusedAndOnePartlyOutOfReachNote
   }
 }
 
+// A table from elsewhere (tests/data/tables/ros_table.urdf: no <grasplab><support_surface>, its
+// top 0.72 m above its floor frame) is used through its computed top: the study notes it, and
+// placed so that its top is where the shipped table's is, the fingers land on it.
+TEST(Study, ATableWithoutASupportSurfaceIsUsedThroughItsComputedTop) {
+  const std::string text = "[study]\nname = \"ros_table\"\ntrials_per_condition = 1\n[scene]\ntable = \"ros_table.urdf\""
+                           "\ntable_position_m = [0.65, 0.0, -0.62]\n[objects.maglite]\nasset = \"objects/maglite.urdf\"\n"
+                           "[preshapes.cup]\n[methods.landing]\nsteps = [{ plugin = \"compliant_landing\", role = \"landing\" }]\n";
+  // The descriptor as if beside the table's URDF: assets are found there too.
+  ExperimentSpec spec = parseExperiment(text, test::dataPath("data/tables/ros_table.toml"));
+  spec.asset_directory = test::assetPath("");
+  const CompiledStudy study = compileStudy(spec, PluginRegistry({GRASPLAB_BUILT_PLUGIN_DIR}));
+  ASSERT_EQ(study.table->support_surfaces.size(), 1u);
+  EXPECT_NEAR(study.table->support_surfaces[0].point.z(), 0.72, 1e-9);
+  int noted = 0;
+  for (const std::string& note : study.notes) noted += note.find("its top computed from its collision geometry: 1.2 x 0.8 m at z = 0.72 m") != std::string::npos;
+  EXPECT_EQ(noted, 1);
+  const TrialRecord r = runTrial(study, expandConditions(study).front(), 0);
+  EXPECT_EQ(r.outcome, "success") << r.reason;
+  EXPECT_EQ(r.touch_order.size(), 5u) << "all three fingers touched the table: " << r.touch_order;
+}
+
 TEST(Launch, RisesUntilTheHandIsClearOfThePerceivedObject) {
   const char* text = R"toml(
 [study]

@@ -2,6 +2,8 @@
 #include <iomanip>
 #include <iostream>
 #include <nlohmann/json.hpp>
+#include <optional>
+#include <vector>
 
 #include "commands.hpp"
 #include "grasplab/assets.hpp"
@@ -24,6 +26,17 @@ btVector3 rpy(const btTransform& t) {
 }
 
 nlohmann::json pose(const btTransform& t) { return {{"xyz", vec(t.getOrigin())}, {"rpy", vec(rpy(t))}}; }
+
+// The support surfaces a study would use with this URDF as its table: those declared, or else,
+// for a body without joints, the computed top of its collision geometry (topSupportSurface);
+// `computed` says which.
+std::vector<SupportSurface> tableSurfaces(const RobotModel& m, bool& computed) {
+  computed = m.support_surfaces.empty();
+  if (!computed) return m.support_surfaces;
+  if (m.dof() > 0) return {};  // a robot, not a table
+  const std::optional<SupportSurface> top = topSupportSurface(m);
+  return top ? std::vector<SupportSurface>{*top} : std::vector<SupportSurface>{};
+}
 
 nlohmann::json toJson(const RobotModel& m, bool as_object) {
   nlohmann::json links = nlohmann::json::array();
@@ -78,7 +91,13 @@ nlohmann::json toJson(const RobotModel& m, bool as_object) {
                          {"probability", r.probability},
                          {"com_height_m", r.com_height_m},
                          {"tipping_margin_m", r.tipping_margin_m}});
+  bool computed_top = false;
+  nlohmann::json surfaces = nlohmann::json::array();
+  for (const SupportSurface& t : tableSurfaces(m, computed_top))
+    surfaces.push_back({{"link", m.links[static_cast<std::size_t>(t.link)].name}, {"point_m", vec(t.point)}, {"normal", vec(t.normal)},
+                        {"computed", computed_top}});
   return {{"name", m.name},          {"source", m.source_file},
+          {"support_surfaces", surfaces},
           {"links", links},          {"joints", joints},
           {"frames", frames},        {"natural_poses", poses},
           {"computed_resting_poses", resting}, {"grasp_site", site},
@@ -154,6 +173,15 @@ void printText(const RobotModel& m, bool as_object) {
   std::cout << "\ninertia against the collision geometry (uniform density): "
             << (concerns.empty() ? "consistent\n" : std::to_string(concerns.size()) + " concern(s)\n");
   for (const std::string& c : concerns) std::cout << "  " << c << '\n';
+  bool computed_top = false;
+  const std::vector<SupportSurface> surfaces = tableSurfaces(m, computed_top);
+  if (computed_top && surfaces.empty()) return printPoses(m, as_object);
+  std::cout << "\nsupport surfaces" << (computed_top ? " (none declared; the top of the collision geometry, which a study stands objects on when this is its table)" : " (declared)") << '\n';
+  for (std::size_t k = 0; k < surfaces.size(); ++k) {
+    const SupportSurface& t = surfaces[k];
+    std::cout << "  " << k << ": link " << m.links[static_cast<std::size_t>(t.link)].name << std::setprecision(4) << ", at " << t.point.x() << ' '
+              << t.point.y() << ' ' << t.point.z() << " m, normal " << t.normal.x() << ' ' << t.normal.y() << ' ' << t.normal.z() << '\n';
+  }
   printPoses(m, as_object);
 }
 

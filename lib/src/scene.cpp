@@ -2,9 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <stdexcept>
 
 #include "grasplab/world.hpp"
+#include "surface_points.hpp"
 
 namespace grasplab {
 
@@ -58,6 +60,30 @@ btTransform supportSurfaceFrame(const Body& body, int index) {
   const btVector3 y = z.cross(x);
   const btMatrix3x3 basis(x.x(), y.x(), z.x(), x.y(), y.y(), z.y(), x.z(), y.z(), z.z());
   return body.linkPose(s.link) * btTransform(basis, s.point);
+}
+
+std::optional<SupportSurface> topSupportSurface(const RobotModel& table, std::array<double, 2>* extent_m) {
+  constexpr int kCurveSegments = 48;     // points around a cylinder's rims (a round table's edge)
+  constexpr double kOnTheTopM = 2e-3;    // points this close below the highest count as the top's
+  const detail::SurfacePoints surface = detail::samplePoints(table, table.linkFramesAtZero(), kCurveSegments);
+  if (surface.points.empty()) return std::nullopt;
+  const btVector3 up(0, 0, 1);
+  const double top = surface.support(up);
+  double lo[2] = {std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity()};
+  double hi[2] = {-std::numeric_limits<double>::infinity(), -std::numeric_limits<double>::infinity()};
+  for (const btVector3& p : surface.points)
+    if (p.z() >= top - kOnTheTopM - table.collision_margin_m)
+      for (int k = 0; k < 2; ++k) {
+        lo[k] = std::min(lo[k], p[k]);
+        hi[k] = std::max(hi[k], p[k]);
+      }
+  if (!(lo[0] <= hi[0])) return std::nullopt;
+  if (extent_m) *extent_m = {hi[0] - lo[0], hi[1] - lo[1]};
+  SupportSurface s;
+  s.link = table.root_link;
+  s.point = btVector3(0.5 * (lo[0] + hi[0]), 0.5 * (lo[1] + hi[1]), top);
+  s.normal = up;
+  return s;
 }
 
 }  // namespace grasplab

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <iomanip>
 #include <set>
 #include <sstream>
@@ -480,6 +481,21 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
   };
   out.robot = loadAsset(spec.scene.robot, at("scene.robot"));
   out.table = loadAsset(spec.scene.table, at("scene.table"));
+  // A table from elsewhere declares no support surface: its top, computed from its geometry.
+  if (out.table && out.table->support_surfaces.empty()) {
+    std::array<double, 2> extent{};
+    if (const std::optional<SupportSurface> top = topSupportSurface(*out.table, &extent)) {
+      auto with_top = std::make_shared<RobotModel>(*out.table);
+      with_top->support_surfaces.push_back(*top);
+      out.table = with_top;
+      auto mm = [](double v) { return std::round(v * 1e3) / 1e3 + 0.0; };  // to the millimetre, no "-0"
+      std::ostringstream note;
+      note << "scene.table: '" << spec.scene.table << "' declares no <grasplab><support_surface>; its top computed from its collision geometry: "
+           << mm(extent[0]) << " x " << mm(extent[1]) << " m at z = " << mm(top->point.z()) << " m, centred at (" << mm(top->point.x())
+           << ", " << mm(top->point.y()) << ") m in its root link's frame (the placements' table frame)";
+      out.notes.push_back(note.str());
+    }
+  }
   if (out.table && (spec.scene.support_surface < 0 || spec.scene.support_surface >= static_cast<int>(out.table->support_surfaces.size())))
     problems.add(at("scene.support_surface"), "the table '" + spec.scene.table + "' declares " +
                                                   std::to_string(out.table->support_surfaces.size()) + " support surface(s); index " +

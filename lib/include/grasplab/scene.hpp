@@ -3,6 +3,9 @@
 
 #include <LinearMath/btTransform.h>
 
+#include <array>
+#include <optional>
+
 #include "grasplab/model.hpp"
 
 namespace grasplab {
@@ -28,5 +31,12 @@ btTransform graspFrame(const Body& object);
 // Frame (origin on the surface, z along the outward normal, x as close to the link's x as the
 // normal allows) of a body's declared support surface `index`, in the world.
 btTransform supportSurfaceFrame(const Body& body, int index);
+
+// The top of a table that declares no <grasplab><support_surface>, from its collision geometry
+// with every joint at 0: the shapes' highest point along the root link's +z (the URDF
+// convention: z up), centred on the (x, y) extent of the shapes' surface points within 2 mm of
+// that height; on the root link, normal +z, root link frame (m). *extent_m: that extent along x
+// and y (m). nullopt for a table without collision geometry.
+std::optional<SupportSurface> topSupportSurface(const RobotModel& table, std::array<double, 2>* extent_m = nullptr);
 
 }  // namespace grasplab
