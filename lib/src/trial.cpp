@@ -497,9 +497,11 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
     }
   }
   if (out.table && (spec.scene.support_surface < 0 || spec.scene.support_surface >= static_cast<int>(out.table->support_surfaces.size())))
-    problems.add(at("scene.support_surface"), "the table '" + spec.scene.table + "' declares " +
-                                                  std::to_string(out.table->support_surfaces.size()) + " support surface(s); index " +
-                                                  std::to_string(spec.scene.support_surface) + " does not exist");
+    problems.add(at("scene.support_surface"),
+                 out.table->support_surfaces.empty()
+                     ? "the table '" + spec.scene.table + "' declares no <grasplab><support_surface> and has no collision geometry to stand objects on"
+                     : "the table '" + spec.scene.table + "' declares " + std::to_string(out.table->support_surfaces.size()) +
+                           " support surface(s); index " + std::to_string(spec.scene.support_surface) + " does not exist");
 
   std::set<std::string> object_names;
   for (const ObjectSpec& o : spec.objects) {
