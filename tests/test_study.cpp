@@ -1273,7 +1273,7 @@ TEST(Study, ATableWithoutASupportSurfaceIsUsedThroughItsComputedTop) {
   ASSERT_EQ(study.table->support_surfaces.size(), 1u);
   EXPECT_NEAR(study.table->support_surfaces[0].point.z(), 0.72, 1e-9);
   int noted = 0;
-  for (const std::string& note : study.notes) noted += note.find("its top computed from its collision geometry: 1.2 x 0.8 m at z = 0.72 m") != std::string::npos;
+  for (const std::string& note : study.notes) noted += note.find("its top computed from its collision geometry: at z = 0.72 m, spanning 1.2 x 0.8 m along x and y, centred at (0.1, 0) m") != std::string::npos;
   EXPECT_EQ(noted, 1);
   const TrialRecord r = runTrial(study, expandConditions(study).front(), 0);
   EXPECT_EQ(r.outcome, "success") << r.reason;

@@ -51,6 +51,13 @@ const std::vector<double>& armStartJoints(const ExperimentSpec& spec) {
   return spec.launch.arm_start_rad.empty() ? wamPalmDownJoints() : spec.launch.arm_start_rad;
 }
 
+// A measured value in a trial's reason, to one decimal ("12.3"; never "-0.0").
+std::string oneDecimal(double value) {
+  std::ostringstream out;
+  out << std::fixed << std::setprecision(1) << std::round(value * 10.0) / 10.0 + 0.0;
+  return out.str();
+}
+
 // An object whose centre of mass is this far below where it lay on the table has left the table
 // (no object rests on the table with its centre of mass 5 cm lower than it started).
 constexpr double kFallenOffTheTableM = 0.05;
@@ -272,7 +279,7 @@ void checkSceneLayout(const ExperimentSpec& spec, const CompiledStudy& compiled,
     if (deepest > 0.0)
       problems.add(specLocation(spec, SourceLocation{}, "scene.table_position_m"),
                    "the table overlaps the robot's base link '" + robot_model.links[static_cast<std::size_t>(robot_model.root_link)].name + "' (" +
-                       std::to_string(deepest * 1e3) + " mm deep; table_position_m and table_yaw place the table in the world, the robot's base is at its origin)");
+                       oneDecimal(deepest * 1e3) + " mm deep; table_position_m and table_yaw place the table in the world, the robot's base is at its origin)");
     // The robot as every trial drives it: the hand-arm rig (rig.hpp's names), its sensors and
     // controllers, and the arm's start configuration; checked once here rather than failing
     // each trial.
@@ -491,8 +498,8 @@ CompiledStudy compileStudy(const ExperimentSpec& spec, const PluginRegistry& plu
       auto mm = [](double v) { return std::round(v * 1e3) / 1e3 + 0.0; };  // to the millimetre, no "-0"
       std::ostringstream note;
       note << "scene.table: '" << spec.scene.table << "' declares no <grasplab><support_surface>; its top computed from its collision geometry: "
-           << mm(extent[0]) << " x " << mm(extent[1]) << " m at z = " << mm(top->point.z()) << " m, centred at (" << mm(top->point.x())
-           << ", " << mm(top->point.y()) << ") m in its root link's frame (the placements' table frame)";
+           << "at z = " << mm(top->point.z()) << " m, spanning " << mm(extent[0]) << " x " << mm(extent[1]) << " m along x and y, centred at ("
+           << mm(top->point.x()) << ", " << mm(top->point.y()) << ") m, in its root link's frame (the placements' table frame)";
       out.notes.push_back(note.str());
     }
   }
@@ -776,7 +783,7 @@ TrialRecord runTrialOrThrow(const CompiledStudy& study, const Condition& conditi
   // collision margin counts.
   for (const ContactPoint& c : world.penetrations(object.index(), world.settings().collision_margin_m)) {
     if (c.body_b != robot.index()) continue;
-    finish("plan_failed", "placement: the object would lie " + std::to_string(-c.distance_m * 1e3) + " mm inside the robot's '" +
+    finish("plan_failed", "placement: the object would lie " + oneDecimal(-c.distance_m * 1e3) + " mm inside the robot's '" +
                               robot.model().links[static_cast<std::size_t>(c.link_b)].name + "'");
     rec.failed_step = "placement";
     return rec;
@@ -989,19 +996,19 @@ TrialRecord runTrialOrThrow(const CompiledStudy& study, const Condition& conditi
         rec.failed_step = name;
         const bool never_left = max_rise < kLeftTheTableM;
         finish(never_left ? "missed" : "dropped",
-               never_left ? "the object never left the table (rose " + std::to_string(max_rise * 1e3) + " mm)"
-                          : "the object rose " + std::to_string(max_rise * 1e3) + " mm, then fell to " + std::to_string(rec.object_rise_m * 1e3) + " mm");
+               never_left ? "the object never left the table (rose " + oneDecimal(max_rise * 1e3) + " mm)"
+                          : "the object rose " + oneDecimal(max_rise * 1e3) + " mm, then fell to " + oneDecimal(rec.object_rise_m * 1e3) + " mm");
         return rec;
       }
       if (table_force_while_held_n > kTouchingForceN) {
         rec.failed_step = name;
-        finish("missed", "the object was not lifted clear of the table: its centre of mass rose " + std::to_string(rec.object_rise_m * 1e3) +
-                             " mm but it still rested on the table (up to " + std::to_string(table_force_while_held_n) + " N) while held");
+        finish("missed", "the object was not lifted clear of the table: its centre of mass rose " + oneDecimal(rec.object_rise_m * 1e3) +
+                             " mm but it still rested on the table (up to " + oneDecimal(table_force_while_held_n) + " N) while held");
         return rec;
       }
       if (rec.transport_error_m > spec.success.transport_tolerance_m) {
         rec.failed_step = name;
-        finish("dropped", "the object slid " + std::to_string(rec.transport_error_m * 1e3) + " mm in the hand during the carry");
+        finish("dropped", "the object slid " + oneDecimal(rec.transport_error_m * 1e3) + " mm in the hand during the carry");
         return rec;
       }
     }
@@ -1020,11 +1027,11 @@ TrialRecord runTrialOrThrow(const CompiledStudy& study, const Condition& conditi
       std::string problem;
       if (!resting)
         problem = fellOffTheTable() ? "the object fell off the table"
-                                   : "the object is not resting on the table (" + std::to_string(riseOf() * 1e3) + " mm above its start)";
+                                   : "the object is not resting on the table (" + oneDecimal(riseOf() * 1e3) + " mm above its start)";
       else if (rec.placement_error_m > spec.success.release_tolerance_m)
-        problem = "placed " + std::to_string(rec.placement_error_m * 1e3) + " mm from where it was carried";
+        problem = "placed " + oneDecimal(rec.placement_error_m * 1e3) + " mm from where it was carried";
       else if (rec.placement_tilt_rad > spec.success.release_tilt_tolerance_rad)
-        problem = "its long axis turned " + std::to_string(rec.placement_tilt_rad * 180.0 / M_PI) + " deg out of the pose it was in";
+        problem = "its long axis turned " + oneDecimal(rec.placement_tilt_rad * 180.0 / M_PI) + " deg out of the pose it was in";
       if (!problem.empty()) {
         rec.failed_step = name;
         finish("release_failed", problem);
