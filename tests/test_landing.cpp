@@ -1,9 +1,11 @@
-// compliant_landing in Bullet: tilted launches, two pre-shapes.
+// compliant_landing in Bullet: tilted launches, two pre-shapes, a finger launched over the object.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
+#include "grasplab/ground_truth.hpp"
 #include "grasplab/hand_kinematics.hpp"
+#include "grasplab/scene.hpp"
 #include "grasplab/random.hpp"
 #include "scene_support.hpp"
 
@@ -70,6 +72,39 @@ TEST(CompliantLanding, FromTwoPreshapes) {
     EXPECT_EQ(r.outcome.outcome, "succeeded") << "spread " << p.spread_rad << ": " << r.outcome.reason;
     EXPECT_LT(r.peak_force_n, 15.0);
     EXPECT_GT(metric(r.outcome, "landing_duration_s"), 0.0);
+  }
+}
+
+// A launch 2 cm off along the hammer's handle toward its head and 1.5 cm across (a perception
+// error, as in Table I's hammer trial 25), 5 cm up: finger 2's tip comes down on the head, its
+// centre 4 cm above the table. The landing sees that touch high above the
+// perceived table, backs off, moves along the surface toward finger 1 and lands again, and ends
+// with all three fingertips on the table and none on the hammer (ground truth). With the check
+// off (high_touch_m = 0) it ends, as Algorithm 1 alone does, with finger 2 pressing on the head.
+TEST(CompliantLanding, AFingerThatLandsOnTheObjectIsLandedAgainBesideIt) {
+  for (const double high_touch_m : {0.02, 0.0}) {
+    test::TableScene scene({}, "hammer");
+    scene.session->setPreshape(kCup);
+    const btTransform site = graspFrame(*scene.object);
+    const btVector3 axis = site.getBasis().getColumn(0), across = site.getBasis().getColumn(1);
+    std::string why;
+    ASSERT_TRUE(scene.launch(site.getOrigin() + 0.02 * axis - 0.015 * across, std::atan2(axis.y(), axis.x()), btQuaternion::getIdentity(), 0.05, &why)) << why;
+    for (int i = 0; i < 100; ++i) scene.session->advance();
+    auto landing = test::makePrimitive("compliant_landing", {{"high_touch_m", ParameterValue::of(high_touch_m)}});
+    const PrimitiveOutcome out = runPrimitive(*scene.session, *landing, 15.0);
+    ASSERT_EQ(out.outcome, "succeeded") << out.reason;
+    const GroundTruthContacts c = measureContactForces(scene.world->bullet(), scene.session->rig(), &scene.object->multibody());
+    if (high_touch_m > 0.0) {
+      EXPECT_GE(metric(out, "relaunches"), 1.0);
+      for (int f = 0; f < 3; ++f) {
+        EXPECT_LT(c.finger_object_force_n[static_cast<std::size_t>(f)], kTouchingForceN) << "finger " << f + 1 << " on the hammer";
+        EXPECT_GT(c.finger_normal_force_n[static_cast<std::size_t>(f)], kTouchingForceN) << "finger " << f + 1 << " not on the table";
+      }
+    } else {
+      EXPECT_EQ(metric(out, "relaunches"), 0.0);
+      EXPECT_GT(metric(out, "highest_touch_m"), 0.03) << "finger 2's first touch is on the head, its tip centre over 3 cm up";
+      EXPECT_GT(c.finger_object_force_n[1], kTouchingForceN) << "finger 2 should press on the head";
+    }
   }
 }
 

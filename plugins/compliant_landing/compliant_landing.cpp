@@ -11,6 +11,14 @@
 // both tips, at a constant angular speed; until all three touch. Then the hand stops turning and
 // the force loop alone runs until the push on the surface has settled at F_t (the approach
 // overshoots it on touching), so that the next primitive starts from a known, light press.
+//
+// Optionally (high_touch_m > 0, e.g. 0.02 m; 1.2.0, off by default), a finger that touches with its fingertip
+// centre higher than high_touch_m above the perceived support surface has landed on something
+// standing on it (part of the object), not on the surface: the hand backs off along the
+// perceived surface normal by relaunch_rise_m, moves along the surface by relaunch_shift_m in
+// the direction from that fingertip to the nearest other one (taking the high tip toward where
+// its neighbour is), holds still, re-records its references and lands again, at most
+// max_relaunches times.
 #include <grasplab/compliance.hpp>
 #include <grasplab/landing_geometry.hpp>
 #include <grasplab/primitive.hpp>
@@ -28,7 +36,7 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
     using grasplab::plugin::real;
     grasplab::plugin::PrimitiveInfo i;
     i.name = "compliant_landing";
-    i.version = "1.1.0";
+    i.version = "1.2.0";
     i.description = "Force-compliant finger landing on the support surface (Algorithm 1)";
     i.parameters = {
         real("strain_threshold_counts", 50, 1, 2000, "counts", "finger contact when |S - S_ref| exceeds this (paper: 50)"),
@@ -41,9 +49,16 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
         real("settle_tolerance_n", 1.0, 0.0, 30.0, "N", "after the last touch: done once |f_n - F_t| stays below this"),
         real("settle_hold_s", 0.05, 0.0, 5.0, "s", "... for this long"),
         real("settle_max_s", 0.0, 0.0, 10.0, "s", "settling ends after this long even if the press still differs (0: no settling)"),
+        real("high_touch_m", 0.0, 0.0, 0.5, "m",
+             "a touch with the fingertip centre this far above the perceived surface is on the object: land again beside it (0: off)"),
+        real("relaunch_rise_m", 0.02, 0.0, 0.2, "m", "before landing again: back off this far along the perceived surface normal"),
+        real("relaunch_shift_m", 0.02, 0.0, 0.2, "m", "... then move this far along the surface, from the high fingertip toward the nearest other"),
+        real("relaunch_speed_mps", 0.03, 0.001, 0.2, "m/s", "speed of those moves"),
+        real("relaunch_pause_s", 0.2, 0.0, 2.0, "s", "held still after them before the references are re-recorded"),
+        grasplab::plugin::integer("max_relaunches", 2, 0, 10, "", "at most this many landings again"),
     };
     for (auto& c : grasplab::plugin::complianceParameters()) i.parameters.push_back(c);
-    i.sensor_channels = GRASPLAB_SENSE_WRIST_FT | GRASPLAB_SENSE_STRAIN | GRASPLAB_SENSE_HAND_POSE;
+    i.sensor_channels = GRASPLAB_SENSE_WRIST_FT | GRASPLAB_SENSE_STRAIN | GRASPLAB_SENSE_HAND_POSE | GRASPLAB_SENSE_PERCEPTION;
     i.command_channels = GRASPLAB_COMMAND_HAND_TWIST;
     return i;
   }
@@ -60,9 +75,23 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
     settle_tolerance_ = p.get("settle_tolerance_n");
     settle_hold_ = p.get("settle_hold_s");
     settle_max_ = p.get("settle_max_s");
+    high_touch_ = p.get("high_touch_m");
+    relaunch_rise_ = p.get("relaunch_rise_m");
+    relaunch_shift_ = p.get("relaunch_shift_m");
+    relaunch_speed_ = p.get("relaunch_speed_mps");
+    relaunch_pause_ = p.get("relaunch_pause_s");
+    max_relaunches_ = p.getInt("max_relaunches");
   }
 
   void start(const grasplab::plugin::SensorFrame& frame) override {
+    relaunches_ = 0;
+    highest_touch_m_ = 0.0;
+    phase_ = Phase::Landing;
+    beginLanding(frame);
+  }
+
+  // References recorded in free air, contact state cleared: Algorithm 1 from its first line.
+  void beginLanding(const grasplab::plugin::SensorFrame& frame) {
     for (int f = 0; f < 3; ++f) {
       strain_ref_[static_cast<std::size_t>(f)] = frame.strain(f);
       seen_[static_cast<std::size_t>(f)] = 0;
@@ -77,6 +106,14 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
   }
 
   grasplab::plugin::Status update(const grasplab::plugin::SensorFrame& frame, double dt, grasplab::plugin::Command& command) override {
+    if (phase_ != Phase::Landing) {
+      if (frame.time() > timeout_) {
+        command.handTwist(Vec3::Zero(), Vec3::Zero());
+        return withMetrics(grasplab::plugin::Status::failed("landing_timeout"), frame.time());
+      }
+      relaunchStep(frame, command);
+      return grasplab::plugin::Status::running();
+    }
     std::array<bool, 3> contact{};
     for (int f = 0; f < 3; ++f) {
       const std::size_t i = static_cast<std::size_t>(f);
@@ -90,6 +127,13 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
       if (contact[i] && touch_time_[i] < 0) {
         touch_time_[i] = frame.time();
         order_.push_back(f + 1);
+        const double height = tipHeight(frame, f);
+        highest_touch_m_ = std::max(highest_touch_m_, height);
+        if (high_touch_ > 0.0 && height > high_touch_ && relaunches_ < max_relaunches_) {
+          beginRelaunch(frame, f);
+          command.handTwist(Vec3::Zero(), Vec3::Zero());
+          return grasplab::plugin::Status::running();
+        }
       }
     }
     const Vec3 n(0, 0, 1);  // palm normal, palm frame
@@ -123,12 +167,56 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
   }
 
  private:
+  enum class Phase { Landing, Rise, Shift, Pause };
+
+  // The fingertip centre's height above the perceived support surface (m), from the palm pose.
+  static double tipHeight(const grasplab::plugin::SensorFrame& frame, int finger) {
+    const Vec3 tip = frame.palmPose() * frame.fingertip(finger);
+    return (tip - frame.surfacePoint()).dot(frame.surfaceNormal().normalized());
+  }
+
+  void beginRelaunch(const grasplab::plugin::SensorFrame& frame, int high_finger) {
+    const Eigen::Isometry3d palm = frame.palmPose();
+    const Vec3 up = frame.surfaceNormal().normalized();
+    int nearest = -1;
+    for (int f = 0; f < 3; ++f)
+      if (f != high_finger &&
+          (nearest < 0 || (frame.fingertip(f) - frame.fingertip(high_finger)).norm() < (frame.fingertip(nearest) - frame.fingertip(high_finger)).norm()))
+        nearest = f;
+    Vec3 along = palm.linear() * (frame.fingertip(nearest) - frame.fingertip(high_finger));
+    along -= up * along.dot(up);
+    shift_direction_ = along.norm() > 1e-9 ? Vec3(along.normalized()) : Vec3::Zero();
+    move_start_ = palm.translation();
+    phase_ = Phase::Rise;
+    ++relaunches_;
+  }
+
+  // The moves between two landings, in the world frame: up, along, still.
+  void relaunchStep(const grasplab::plugin::SensorFrame& frame, grasplab::plugin::Command& command) {
+    const Vec3 up = frame.surfaceNormal().normalized();
+    const Vec3 moved = frame.palmPose().translation() - move_start_;
+    if (phase_ == Phase::Rise && moved.dot(up) >= relaunch_rise_) {
+      phase_ = Phase::Shift;
+      move_start_ = frame.palmPose().translation();
+    } else if (phase_ == Phase::Shift && (shift_direction_.isZero() || moved.dot(shift_direction_) >= relaunch_shift_ - 1e-12)) {
+      phase_ = Phase::Pause;
+      pause_until_ = frame.time() + relaunch_pause_;
+    } else if (phase_ == Phase::Pause && frame.time() >= pause_until_) {
+      phase_ = Phase::Landing;
+      beginLanding(frame);
+    }
+    const Vec3 v = phase_ == Phase::Rise ? Vec3(relaunch_speed_ * up) : phase_ == Phase::Shift ? Vec3(relaunch_speed_ * shift_direction_) : Vec3::Zero();
+    command.handTwist(v, Vec3::Zero(), grasplab::plugin::TwistFrame::World);
+  }
+
   grasplab::plugin::Status withMetrics(grasplab::plugin::Status s, double t) const {
     for (int f = 0; f < 3; ++f) s.metric("touch_time_f" + std::to_string(f + 1) + "_s", touch_time_[static_cast<std::size_t>(f)]);
     for (std::size_t k = 0; k < 3; ++k) s.metric("touch_order_" + std::to_string(k + 1), k < order_.size() ? order_[k] : 0);
     s.metric("landing_duration_s", t);
     s.metric("last_touch_s", landed_time_);
     s.metric("settled_press_n", compliance_.filtered());
+    s.metric("relaunches", relaunches_);
+    s.metric("highest_touch_m", highest_touch_m_);
     return s;
   }
 
@@ -143,6 +231,11 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
   std::array<double, 3> touch_time_{};
   Vec3 force_ref_ = Vec3::Zero();
   std::vector<int> order_;
+  double high_touch_ = 0.0, relaunch_rise_ = 0.02, relaunch_shift_ = 0.02, relaunch_speed_ = 0.03, relaunch_pause_ = 0.2;
+  int max_relaunches_ = 2, relaunches_ = 0;
+  double highest_touch_m_ = 0.0, pause_until_ = 0.0;
+  Phase phase_ = Phase::Landing;
+  Vec3 shift_direction_ = Vec3::Zero(), move_start_ = Vec3::Zero();
 };
 
 }  // namespace
