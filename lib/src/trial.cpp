@@ -9,8 +9,8 @@
 #include <cmath>
 #include <filesystem>
 #include <functional>
-#include <optional>
 #include <iomanip>
+#include <optional>
 #include <set>
 #include <sstream>
 
@@ -170,6 +170,12 @@ btTransform trialLaunchPalm(const CompiledStudy& study, std::size_t object, cons
   return palm;
 }
 
+// Corner `corner` (0..3) of an object's placement rectangle, table frame (m): center_m -+ half_size_m.
+std::array<double, 2> placementCorner(const PlacementSpec& place, int corner) {
+  return {place.center_m[0] + ((corner & 1) ? place.half_size_m[0] : -place.half_size_m[0]),
+          place.center_m[1] + ((corner & 2) ? place.half_size_m[1] : -place.half_size_m[1])};
+}
+
 // Puts the arm's joints (`arm_links`, rig.hpp) at `q` (rad), at rest.
 void resetArm(Body& robot, const std::vector<int>& arm_links, const std::vector<double>& q) {
   for (std::size_t k = 0; k < q.size(); ++k)
@@ -225,10 +231,9 @@ void checkLaunchReach(const ExperimentSpec& spec, const CompiledStudy& compiled,
       std::string first_why;
       if (place.half_size_m[0] > 0.0 || place.half_size_m[1] > 0.0)
         for (int corner = 0; corner < 4; ++corner) {
-          const double x = place.center_m[0] + ((corner & 1) ? place.half_size_m[0] : -place.half_size_m[0]);
-          const double y = place.center_m[1] + ((corner & 2) ? place.half_size_m[1] : -place.half_size_m[1]);
+          const std::array<double, 2> at = placementCorner(place, corner);
           why.clear();
-          if (!reachable(x, y, why)) {
+          if (!reachable(at[0], at[1], why)) {
             if (first_why.empty()) first_why = why;
             ++failed_corners;
           }
@@ -257,8 +262,7 @@ void checkSceneLayout(const ExperimentSpec& spec, const CompiledStudy& compiled,
     for (const ObjectSpec& o : spec.objects) {
       const PlacementSpec& place = o.placement;
       for (int corner = 0; corner < 4; ++corner) {
-        const double x = place.center_m[0] + ((corner & 1) ? place.half_size_m[0] : -place.half_size_m[0]);
-        const double y = place.center_m[1] + ((corner & 2) ? place.half_size_m[1] : -place.half_size_m[1]);
+        const auto [x, y] = placementCorner(place, corner);
         const btVector3 point = surface * btVector3(x, y, 0);
         btCollisionWorld::ClosestRayResultCallback hit(point + up * 0.05, point - up * 0.01);
         world.bullet().rayTest(hit.m_rayFromWorld, hit.m_rayToWorld, hit);

@@ -107,10 +107,7 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
 
   grasplab::plugin::Status update(const grasplab::plugin::SensorFrame& frame, double dt, grasplab::plugin::Command& command) override {
     if (phase_ != Phase::Landing) {
-      if (frame.time() > timeout_) {
-        command.handTwist(Vec3::Zero(), Vec3::Zero());
-        return withMetrics(grasplab::plugin::Status::failed("landing_timeout"), frame.time());
-      }
+      if (frame.time() > timeout_) return timedOut(frame, command);
       relaunchStep(frame, command);
       return grasplab::plugin::Status::running();
     }
@@ -152,10 +149,7 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
       command.handTwist(v * n, Vec3::Zero());  // force loop only
       return grasplab::plugin::Status::running();
     }
-    if (frame.time() > timeout_) {
-      command.handTwist(Vec3::Zero(), Vec3::Zero());
-      return withMetrics(grasplab::plugin::Status::failed("landing_timeout"), frame.time());
-    }
+    if (frame.time() > timeout_) return timedOut(frame, command);
     const std::array<Vec3, 3> tips{frame.fingertip(0), frame.fingertip(1), frame.fingertip(2)};
     const grasplab::landing::ControlAxis a = grasplab::landing::controlAxis(tips, contact, n);
     const Vec3 omega = a.rotate ? Vec3(angular_speed_ * a.axis) : Vec3::Zero();
@@ -168,6 +162,11 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
 
  private:
   enum class Phase { Landing, Rise, Shift, Pause };
+
+  grasplab::plugin::Status timedOut(const grasplab::plugin::SensorFrame& frame, grasplab::plugin::Command& command) const {
+    command.handTwist(Vec3::Zero(), Vec3::Zero());
+    return withMetrics(grasplab::plugin::Status::failed("landing_timeout"), frame.time());
+  }
 
   // The fingertip centre's height above the perceived support surface (m), from the palm pose.
   static double tipHeight(const grasplab::plugin::SensorFrame& frame, int finger) {
