@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <array>
+#include <cmath>
 
 namespace grasplab::landing {
 
@@ -44,6 +45,43 @@ inline ControlAxis controlAxis(const std::array<Eigen::Vector3d, 3>& tips, const
   out.axis = axis;
   out.rotate = true;
   return out;
+}
+
+// Where to move the hand before landing again when some fingertips came down on something standing
+// on the surface (`high`) and the others did not (on the surface, or not down yet). `axis` is the grasp axis (the launch's
+// palm x, along the perceived grasp site's x), `normal` the surface normal, both in the palm frame
+// like `tips`. Returns a unit vector in the surface plane (palm frame), or zero when the landing
+// does not tell (every tip high, or none).
+// A high tip and a low one whose separation lies mostly along the axis (two fingers side by side
+// on one side of the object) say that the high one stands on an end of the object that reaches
+// further than perceived (a hammer's head): move along the axis away from it. Otherwise the high
+// tips are on the object's body, which lies further toward their side than perceived: move across
+// the axis toward them.
+inline Eigen::Vector3d relaunchShift(const std::array<Eigen::Vector3d, 3>& tips, const std::array<bool, 3>& high,
+                                     const Eigen::Vector3d& axis, const Eigen::Vector3d& normal) {
+  const Eigen::Vector3d n = normal.normalized();
+  Eigen::Vector3d along = axis - n * axis.dot(n);
+  if (along.norm() < 1e-9) return Eigen::Vector3d::Zero();
+  along.normalize();
+  const Eigen::Vector3d across = n.cross(along);
+  double end_offset = 0.0, side_offset = 0.0;  // m: along the axis over side-by-side pairs; across over all
+  int side_by_side = 0, pairs = 0;
+  for (std::size_t h = 0; h < 3; ++h) {
+    if (!high[h]) continue;
+    for (std::size_t l = 0; l < 3; ++l) {
+      if (high[l]) continue;
+      const Eigen::Vector3d d = tips[h] - tips[l];
+      ++pairs;
+      side_offset += d.dot(across);
+      if (std::abs(d.dot(along)) > std::abs(d.dot(across))) {
+        ++side_by_side;
+        end_offset += d.dot(along);
+      }
+    }
+  }
+  if (pairs == 0) return Eigen::Vector3d::Zero();
+  if (side_by_side > 0) return end_offset == 0.0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(end_offset > 0.0 ? -along : along);
+  return side_offset == 0.0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(side_offset > 0.0 ? across : -across);
 }
 
 }  // namespace grasplab::landing
