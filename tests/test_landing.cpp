@@ -76,12 +76,6 @@ TEST(CompliantLanding, FromTwoPreshapes) {
   }
 }
 
-// A launch 2 cm off along the hammer's handle toward its head and 1.5 cm across (a perception
-// error, as in Table I's hammer trial 25), 5 cm up: finger 2's tip comes down on the head, its
-// centre 4 cm above the table. The landing sees that touch high above the
-// perceived table, backs off, moves along the surface toward finger 1 and lands again, and ends
-// with all three fingertips on the table and none on the hammer (ground truth). With the check
-// off (high_touch_m = 0) it ends, as Algorithm 1 alone does, with finger 2 pressing on the head.
 // The direction rule alone, on the cup's fingertips (palm frame: the pair at x = -+25 mm on the
 // palm's -y side, the thumb at +y; the grasp axis is x; the surface normal the palm's -z).
 TEST(CompliantLanding, TheRelaunchMovesAwayFromAnEndAndTowardTheObjectsBody) {
@@ -131,7 +125,8 @@ OffsetLanding landOffset(const std::string& object, double along_m, double acros
 }
 
 // Finger 2 (of the pair beside each other along the grasp axis) comes down first, on the hammer's
-// head: the hand lands again further from the head, along the axis. The thumb comes down first,
+// head (a launch 2 cm toward it and 1.5 cm across, as in Table I's hammer trial 25): the hand
+// lands again further from the head, along the axis. The thumb comes down first,
 // on the Maglite's barrel: the hand lands again further toward the thumb, across the axis. Without
 // the option the hammer's head stays under finger 2 and the thumb pushes the Maglite aside.
 TEST(CompliantLanding, AFingerThatLandsOnTheObjectIsLandedAgainBesideIt) {

@@ -224,7 +224,7 @@ class CompliantLanding final : public grasplab::plugin::Primitive {
     } else if (phase_ == Phase::Level && std::abs(tilt.angle()) < kLevelToleranceRad) {
       phase_ = Phase::Shift;
       move_start_ = palm.translation();
-    } else if (phase_ == Phase::Shift && (shift_direction_.isZero() || moved.dot(shift_direction_) >= relaunch_shift_ - 1e-12)) {
+    } else if (phase_ == Phase::Shift && moved.dot(shift_direction_) >= relaunch_shift_ - 1e-12) {  // a unit vector (beginRelaunch)
       phase_ = Phase::Pause;
       pause_until_ = frame.time() + relaunch_pause_;
     } else if (phase_ == Phase::Pause && frame.time() >= pause_until_) {

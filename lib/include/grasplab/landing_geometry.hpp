@@ -65,22 +65,22 @@ inline Eigen::Vector3d relaunchShift(const std::array<Eigen::Vector3d, 3>& tips,
   along.normalize();
   const Eigen::Vector3d across = n.cross(along);
   double end_offset = 0.0, side_offset = 0.0;  // m: along the axis over side-by-side pairs; across over all
-  int side_by_side = 0, pairs = 0;
+  bool any_pair = false, side_by_side = false;
   for (std::size_t h = 0; h < 3; ++h) {
     if (!high[h]) continue;
     for (std::size_t l = 0; l < 3; ++l) {
       if (high[l]) continue;
       const Eigen::Vector3d d = tips[h] - tips[l];
-      ++pairs;
+      any_pair = true;
       side_offset += d.dot(across);
       if (std::abs(d.dot(along)) > std::abs(d.dot(across))) {
-        ++side_by_side;
+        side_by_side = true;
         end_offset += d.dot(along);
       }
     }
   }
-  if (pairs == 0) return Eigen::Vector3d::Zero();
-  if (side_by_side > 0) return end_offset == 0.0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(end_offset > 0.0 ? -along : along);
+  if (!any_pair) return Eigen::Vector3d::Zero();
+  if (side_by_side) return end_offset == 0.0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(end_offset > 0.0 ? -along : along);
   return side_offset == 0.0 ? Eigen::Vector3d::Zero() : Eigen::Vector3d(side_offset > 0.0 ? across : -across);
 }
 
