@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.16)
-project(grasplab VERSION 0.1.0 DESCRIPTION "Force-compliant grasping lab on Bullet physics" LANGUAGES CXX)
+project(grasplab VERSION 0.2.0 DESCRIPTION "Force-compliant grasping lab on Bullet physics" LANGUAGES CXX)
 
 if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
   set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)

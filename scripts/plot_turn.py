@@ -12,21 +12,10 @@ Runs with Debian's /usr/bin/python3 and python3-matplotlib.
 """
 import argparse
 import csv
-import math
 import os
 
-from plot_common import bad_input  # also selects matplotlib's Agg backend
+from plot_common import bad_input, wilson  # also selects matplotlib's Agg backend
 import matplotlib.pyplot as plt  # after plot_common: the backend is chosen first
-
-
-def wilson(k, n, z=1.959963984540054):
-    """Wilson score interval of k successes in n trials, as fractions."""
-    if n == 0:
-        return 0.0, 1.0
-    p = k / n
-    centre = (p + z * z / (2 * n)) / (1 + z * z / n)
-    half = z / (1 + z * z / n) * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
-    return max(0.0, centre - half), min(1.0, centre + half)
 
 
 def load(dirs):

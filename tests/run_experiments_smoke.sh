@@ -77,6 +77,7 @@ fi
 scripts=$(cd "$experiments/../scripts" && pwd)
 for plot in "plot_study.py $tmp/quickstart --out $tmp/rates.png:$tmp/rates.png" \
             "plot_turn.py $tmp/quickstart --out $tmp/turn.png:$tmp/turn.png" \
+            "plot_error.py $tmp/quickstart --out $tmp/error.png:$tmp/error.png" \
             "plot_trace.py $tmp/trial0.csv --out $tmp/trace.png:$tmp/trace_grasp.png"; do
   args=${plot%%:*}; png=${plot##*:}
   if /usr/bin/python3 $scripts/$args >"$tmp/plot.out" 2>&1 && [ -s "$png" ]; then
@@ -85,7 +86,7 @@ for plot in "plot_study.py $tmp/quickstart --out $tmp/rates.png:$tmp/rates.png" 
     echo "FAIL: ${args%% *}:"; cat "$tmp/plot.out"; fail=1
   fi
 done
-for bad in "plot_study.py $tmp/nothing" "plot_turn.py $tmp/nothing" "plot_trace.py $tmp/quickstart/summary.json" "plot_turn.py $tmp/quickstart --bins 30,10"; do
+for bad in "plot_study.py $tmp/nothing" "plot_turn.py $tmp/nothing" "plot_error.py $tmp/nothing" "plot_error.py $tmp/quickstart --dead-zone-cm -1" "plot_trace.py $tmp/quickstart/summary.json" "plot_turn.py $tmp/quickstart --bins 30,10"; do
   /usr/bin/python3 $scripts/$bad >/dev/null 2>"$tmp/plot.err"; rc=$?
   if [ $rc -eq 2 ] && [ -s "$tmp/plot.err" ]; then echo "ok: ${bad%% *} refuses bad input (exit 2)"; else echo "FAIL: ${bad%% *} on bad input: exit $rc"; cat "$tmp/plot.err"; fail=1; fi
 done

@@ -1,9 +1,11 @@
-// WAM forward kinematics of the loaded multibody against an independent Spong-DH computation.
+// WAM forward kinematics of the loaded multibody against an independent Spong-DH computation;
+// the launch's geometry on the support surface.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <cstdint>
 
+#include "grasplab/launch.hpp"
 #include "grasplab/world.hpp"
 #include "test_support.hpp"
 
@@ -89,6 +91,41 @@ TEST(HandKinematics, OpenFingersLieFlatAndNinetyDegreesPointAlongThePalmNormal) 
   EXPECT_NEAR(inner3.getBasis().getColumn(2).z(), 1.0, 1e-9) << "inner link along +z";
   EXPECT_GT(hand.framePose("bh_finger3_tip").getOrigin().z(), 0.08 + 0.07);
   EXPECT_LT(std::fabs(hand.framePose("bh_finger3_tip").getOrigin().y()), 0.01) << "the tip bends in over the palm centre";
+}
+
+// A perceived grasp frame off the true one by a known offset and turn, on a level and on a tilted
+// support surface, with the true frame modelled along x, along y and tilted out of the surface:
+// the error is the offset in the true frame's launch axes and the turn about the normal.
+TEST(LaunchGeometry, TheGraspFrameErrorIsTheOffsetInTheTrueFramesLaunchAxes) {
+  const btVector3 offset_in_surface(0.012, -0.007, 0.004);  // along, across, normal (m)
+  const double turn = -0.15;                                  // rad about the normal
+  for (double surface_tilt : {0.0, 0.3}) {
+    const btQuaternion surface(btVector3(1, 1, 0).normalized(), surface_tilt);
+    const btMatrix3x3 S(surface);
+    const btVector3 n = S * btVector3(0, 0, 1);
+    for (double yaw : {0.0, M_PI / 2, 2.5}) {
+      for (double out_of_plane : {0.0, 0.4}) {
+        // The true site: x turned by `yaw` in the surface, then pitched out of it (an object
+        // resting tilted); its launch axes are its x projected on the surface and n x that.
+        const btQuaternion in_plane = surface * btQuaternion(btVector3(0, 0, 1), yaw);
+        const btTransform true_site(in_plane * btQuaternion(btVector3(0, 1, 0), out_of_plane), btVector3(0.3, -0.1, 0.2));
+        const btMatrix3x3 A(in_plane);  // columns: along, across, n
+        const btTransform perceived(btQuaternion(n, turn) * true_site.getRotation(), true_site.getOrigin() + A * offset_in_surface);
+        const GraspFrameError e = graspFrameError(true_site, perceived, n);
+        EXPECT_NEAR(e.along_m, offset_in_surface.x(), 1e-12) << "tilt " << surface_tilt << " yaw " << yaw << " pitch " << out_of_plane;
+        EXPECT_NEAR(e.across_m, offset_in_surface.y(), 1e-12) << "tilt " << surface_tilt << " yaw " << yaw << " pitch " << out_of_plane;
+        EXPECT_NEAR(e.yaw_rad, turn, 1e-12) << "tilt " << surface_tilt << " yaw " << yaw << " pitch " << out_of_plane;
+        // The launch takes the same axis for palm x.
+        EXPECT_LT((palmXOnSurface(true_site.getBasis().getColumn(0), n) - A.getColumn(0)).length(), 1e-12);
+      }
+    }
+  }
+  // A site whose x is along the normal (an object standing on end) falls back as the launch does.
+  const btTransform standing(btQuaternion(btVector3(0, 1, 0), -M_PI / 2), btVector3(0, 0, 0));
+  const GraspFrameError up = graspFrameError(standing, btTransform(standing.getRotation(), btVector3(0.01, 0.02, 0)), btVector3(0, 0, 1));
+  EXPECT_NEAR(up.along_m, 0.01, 1e-12);
+  EXPECT_NEAR(up.across_m, 0.02, 1e-12);
+  EXPECT_NEAR(up.yaw_rad, 0.0, 1e-12);
 }
 
 }  // namespace

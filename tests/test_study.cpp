@@ -217,6 +217,7 @@ TEST(Descriptor, ParsesEveryField) {
   EXPECT_EQ(e.table_height.kind, ErrorModel::Kind::gaussian);
   EXPECT_DOUBLE_EQ(e.table_height.sigma, 0.003);
   EXPECT_NEAR(e.encoder_bias.sigma, 0.5 * kDeg, 1e-12);
+  EXPECT_EQ(e.turn_about, PerceptionErrorSpec::TurnAbout::centre_of_mass);  // the default
   ASSERT_EQ(s.methods.size(), 1u);
   ASSERT_EQ(s.methods[0].steps.size(), 2u);
   const StepSpec& landing = s.methods[0].steps[0];
@@ -263,6 +264,7 @@ TEST(Descriptor, EachKindOfErrorHasItsLineAndColumn) {
       {"[study]\nname = \"a\"\n[physics]\ncapsule_colliders = \"capsule\"\n", 4, 21, "\"parts\", \"fused_on_rigid_links\" or \"fused\""},  // not a choice
       {"[study]\nname = \"a\"\n[hand]\nclosing_speed_rads = 2\n", 4, 1, "did you mean 'closing_speed_radps'"},  // [hand]
       {"[study]\nname = \"a\"\n[perception.p]\nobject_yaw = { kind = \"ring\", min_deg = 9, max_deg = 5 }\n", 4, 14, "min must not exceed max"},
+      {"[study]\nname = \"a\"\n[perception.p]\nturn_about = \"tail\"\n", 4, 14, "\"centre_of_mass\" or \"link_origin\""},  // not a choice
       {"[study]\nname = \"a\"\n[methods.m]\nsteps = [{ plugin = \"x\", role = \"lift\", budget = 3 }]\n", 4, 41, "steps[1].budget: unknown key"},
   };
   for (const Case& c : cases) {
@@ -358,6 +360,43 @@ CompiledStudy compiled(const std::string& text) {
   ExperimentSpec spec = parseExperiment(text, "inline.toml");
   spec.asset_directory = test::assetPath("");
   return compileStudy(spec, PluginRegistry({GRASPLAB_BUILT_PLUGIN_DIR}));
+}
+
+// The perceived pose is turned about the object's centre of mass, not about wherever its URDF puts
+// its frame: a yaw error alone leaves a Maglite (modelled from its tail, the centre of mass 13 cm
+// along) perceived at its centre of mass, where its grasp is centred; turned about the link origin
+// (GraspLab before session 38) the same 10 deg moved the grasp 2.3 cm across.
+TEST(Study, APerceptionErrorTurnsTheObjectAboutItsCentreOfMass) {
+  const CompiledStudy study = compiled(R"toml(
+[study]
+name = "turn_about"
+trials_per_condition = 1
+[objects.maglite]
+asset = "objects/maglite.urdf"
+[preshapes.cup]
+[perception.about_com]
+object_yaw = { kind = "ring", min_deg = 10, max_deg = 10 }
+[perception.about_origin]
+object_yaw = { kind = "ring", min_deg = 10, max_deg = 10 }
+turn_about = "link_origin"
+[methods.m]
+steps = [{ plugin = "compliant_landing", role = "landing" }]
+)toml");
+  const double com_from_origin_m = (study.objects[0]->compositeInertial().principal_frame.getOrigin()).length();
+  ASSERT_GT(com_from_origin_m, 0.1);
+  for (const Condition& c : expandConditions(study)) {
+    const TrialRecord r = runTrial(study, c, 0);
+    std::map<std::string, double> sample(r.samples.begin(), r.samples.end());
+    ASSERT_EQ(sample.count("grasp_error_across_m"), 1u) << c.id;
+    EXPECT_NEAR(std::fabs(sample["grasp_error_yaw_rad"]), 10.0 * M_PI / 180.0, 1e-9) << c.id;
+    if (c.id.find("about_com") != std::string::npos) {
+      EXPECT_NEAR(sample["grasp_error_along_m"], 0.0, 1e-9) << c.id;
+      EXPECT_NEAR(sample["grasp_error_across_m"], 0.0, 1e-9) << c.id;
+    } else {  // within 0.1 mm: the resting Maglite's axis is tilted a little out of the table
+      EXPECT_NEAR(std::fabs(sample["grasp_error_across_m"]), com_from_origin_m * std::sin(10.0 * M_PI / 180.0), 1e-4) << c.id;
+      EXPECT_NEAR(sample["grasp_error_along_m"], -com_from_origin_m * (1.0 - std::cos(10.0 * M_PI / 180.0)), 1e-4) << c.id;
+    }
+  }
 }
 
 TEST(Study, FactorsAreCrossedAndSeedsIgnoreTheMethod) {

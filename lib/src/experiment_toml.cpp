@@ -620,6 +620,11 @@ ExperimentSpec parseExperiment(const std::string& toml_text, const std::string& 
     readErrorModel(file, r, "object_tilt", true, p.object_tilt, problems);
     readErrorModel(file, r, "table_height", false, p.table_height, problems);
     readErrorModel(file, r, "encoder_bias", true, p.encoder_bias, problems);
+    std::string turn_about;
+    if (r.has("turn_about") && r.choice("turn_about", turn_about, {"centre_of_mass", "link_origin"},
+                                        "must be \"centre_of_mass\" or \"link_origin\""))
+      p.turn_about = turn_about == "link_origin" ? PerceptionErrorSpec::TurnAbout::link_origin
+                                                 : PerceptionErrorSpec::TurnAbout::centre_of_mass;
     r.finish();
     spec.perception.push_back(std::move(p));
   });

@@ -17,12 +17,29 @@ btVector3 graspCentreInPalm(const std::array<btVector3, 3>& tips) {
   return btVector3(ux, uy, centroid.z());
 }
 
-btTransform launchPalmPose(const std::array<btVector3, 3>& tips_in_palm, const LaunchRequest& r) {
-  const btVector3 n = r.surface_normal.normalized();
-  btVector3 x = r.x_hint_world - n * r.x_hint_world.dot(n);
+btVector3 palmXOnSurface(const btVector3& x_hint, const btVector3& n) {
+  btVector3 x = x_hint - n * x_hint.dot(n);
   if (x.length2() < 1e-12) x = btVector3(1, 0, 0) - n * n.x();
   if (x.length2() < 1e-12) x = btVector3(0, 1, 0) - n * n.y();
-  x.normalize();
+  return x.normalized();
+}
+
+GraspFrameError graspFrameError(const btTransform& true_site, const btTransform& perceived_site, const btVector3& surface_normal) {
+  const btVector3 n = surface_normal.normalized();
+  const btVector3 along = palmXOnSurface(true_site.getBasis().getColumn(0), n);
+  const btVector3 across = n.cross(along);
+  const btVector3 perceived_along = palmXOnSurface(perceived_site.getBasis().getColumn(0), n);
+  const btVector3 offset = perceived_site.getOrigin() - true_site.getOrigin();
+  GraspFrameError e;
+  e.along_m = offset.dot(along);
+  e.across_m = offset.dot(across);
+  e.yaw_rad = std::atan2(along.cross(perceived_along).dot(n), along.dot(perceived_along));
+  return e;
+}
+
+btTransform launchPalmPose(const std::array<btVector3, 3>& tips_in_palm, const LaunchRequest& r) {
+  const btVector3 n = r.surface_normal.normalized();
+  const btVector3 x = palmXOnSurface(r.x_hint_world, n);
   const btVector3 z = -n, y = z.cross(x);
   const btMatrix3x3 basis(x.x(), y.x(), z.x(), x.y(), y.y(), z.y(), x.z(), y.z(), z.z());
   const btVector3 centre = graspCentreInPalm(tips_in_palm);

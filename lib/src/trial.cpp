@@ -805,13 +805,27 @@ TrialRecord runTrialOrThrow(const CompiledStudy& study, const Condition& conditi
   const btVector3 sx = surface.getBasis().getColumn(0), sy = surface.getBasis().getColumn(1);
   const btVector3 tilt_axis = sx * std::cos(tilt_axis_angle) + sy * std::sin(tilt_axis_angle);
   const btQuaternion error_rotation = btQuaternion(normal, dyaw) * btQuaternion(tilt_axis, dtilt);
+  // Turned about the centre of mass (or the link origin, PerceptionErrorSpec::TurnAbout), then
+  // moved. Written as the origin's displacement by the turn, which is exactly zero for no turn
+  // (or a turn about the origin), so those perceived poses are the true pose moved, bit for bit.
+  const btVector3 pivot_to_origin = error.turn_about == PerceptionErrorSpec::TurnAbout::link_origin
+                                        ? btVector3(0, 0, 0)
+                                        : true_object.getBasis() * -object_model.compositeInertial().principal_frame.getOrigin();
+  const btVector3 turned_by = btMatrix3x3(error_rotation) * pivot_to_origin - pivot_to_origin;
   btTransform perceived_object(error_rotation * true_object.getRotation(),
-                               true_object.getOrigin() + sx * dp[0] + sy * dp[1]);
+                               true_object.getOrigin() + turned_by + sx * dp[0] + sy * dp[1]);
   Perception perception;
   perception.object_pose = perceived_object;
   perception.surface_point = surface.getOrigin() + normal * dheight;
   perception.surface_normal = normal;
   session.setPerception(perception);
+  // Where the launch will centre the grasp against where it should, in the object's grasp frame
+  // (ground truth, for the record: which way an error hurts; no primitive sees it).
+  const btTransform site_in_link = graspSiteInLink(object_model);
+  const GraspFrameError missed_by = graspFrameError(true_object * site_in_link, perceived_object * site_in_link, normal);
+  rec.samples.insert(rec.samples.end(), {{"grasp_error_along_m", missed_by.along_m},
+                                         {"grasp_error_across_m", missed_by.across_m},
+                                         {"grasp_error_yaw_rad", missed_by.yaw_rad}});
   if (static_cast<std::size_t>(condition.object) < study.planners.size()) {
     // The planner sees the perceived scene only.
     std::shared_ptr<const GeometricGraspPlanner> planner = study.planners[static_cast<std::size_t>(condition.object)];

@@ -40,12 +40,19 @@ struct ErrorModel {
 
 // A level of the perception factor: how wrong the robot's picture of the scene is.
 struct PerceptionErrorSpec {
+  // The point the object's perceived pose is turned about (object_yaw, object_tilt) before it is
+  // moved by object_position: the object's centre of mass (all its links', joints at 0; the
+  // default since 2026-12-24, session 38), so that an error means the same whatever point an
+  // URDF puts its frame at; or its root link frame's origin (GraspLab before session 38: a 10 deg
+  // yaw then also moved a Maglite modelled from its tail 2.3 cm at its centre of mass).
+  enum class TurnAbout { centre_of_mass, link_origin };
   std::string name;
   ErrorModel object_position;  // m, in the table plane
-  ErrorModel object_yaw;       // rad, about the table normal
-  ErrorModel object_tilt;      // rad, about a random horizontal axis through the object frame
+  ErrorModel object_yaw;       // rad, about the table normal through the turn_about point
+  ErrorModel object_tilt;      // rad, about a random horizontal axis through the turn_about point
   ErrorModel table_height;     // m, along the table normal
   ErrorModel encoder_bias;     // rad, per arm joint (a calibration error of the arm encoders)
+  TurnAbout turn_about = TurnAbout::centre_of_mass;
   SourceLocation where;
 };
 

@@ -30,4 +30,21 @@ struct LaunchRequest {
 // surface, grasp centre over the target at the hover height, then tilted.
 btTransform launchPalmPose(const std::array<btVector3, 3>& tips_in_palm, const LaunchRequest& request);
 
+// The unit direction in the surface plane that a launch takes for palm x from `x_hint` (world):
+// the hint projected on the plane of the unit-length `surface_normal`, or world x (then y)
+// projected when the hint is along the normal.
+btVector3 palmXOnSurface(const btVector3& x_hint, const btVector3& surface_normal);
+
+// How far a launch centred on a perceived grasp frame lands from the true one: the perceived
+// frame's origin less the true one's, in the true frame's launch axes on the support surface
+// (along: palmXOnSurface of the true frame's x; across: the surface normal cross along), and the
+// perceived launch x's turn from the true one about the normal (right-handed). What the hand's
+// grasp centre misses by, whatever frame the object is modelled in. Frames: world; m, rad.
+struct GraspFrameError {
+  double along_m = 0.0;
+  double across_m = 0.0;
+  double yaw_rad = 0.0;
+};
+GraspFrameError graspFrameError(const btTransform& true_site, const btTransform& perceived_site, const btVector3& surface_normal);
+
 }  // namespace grasplab
