@@ -87,11 +87,14 @@ def table(rows, dead_zone):
                 row = [r for r in sel if sign_label(r[2], dead_zone) == a]
                 if not row:
                     continue
-                by_turn = [cell([r for r in row if (r[4] > 0) == positive]) if any((r[4] > 0) == positive for r in row) else "-"
-                           for positive in (False, True)]
+                turned = [[r for r in row if (r[4] > 0) == positive] for positive in (False, True)]
+                by_turn = [cell(part) if part else "-" for part in turned]
                 lines.append(f"  {a:>6}  {by_turn[0]:>16}  {by_turn[1]:>16}  {cell(row):>16}")
-            across = [f"{b} {cell([r for r in sel if sign_label(r[3], dead_zone) == b])}" for b in "-0+"
-                      if any(sign_label(r[3], dead_zone) == b for r in sel)]
+            across = []
+            for b in "-0+":
+                part = [r for r in sel if sign_label(r[3], dead_zone) == b]
+                if part:
+                    across.append(f"{b} {cell(part)}")
             lines.append("  across: " + ", ".join(across))
     return "\n".join(lines)
 

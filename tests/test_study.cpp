@@ -382,7 +382,7 @@ turn_about = "link_origin"
 [methods.m]
 steps = [{ plugin = "compliant_landing", role = "landing" }]
 )toml");
-  const double com_from_origin_m = (study.objects[0]->compositeInertial().principal_frame.getOrigin()).length();
+  const double com_from_origin_m = study.objects[0]->compositeInertial().principal_frame.getOrigin().length();
   ASSERT_GT(com_from_origin_m, 0.1);
   for (const Condition& c : expandConditions(study)) {
     const TrialRecord r = runTrial(study, c, 0);
