@@ -16,21 +16,24 @@ struct PipelineResult {
   double peak_force_n = 0.0;  // fingertip normal force during the grasp, ground truth
   double palm_force_n = 0.0;  // the object's normal force on the palm after the lift, ground truth
   btVector3 com_in_palm{0, 0, 0};  // object centre of mass in the palm frame after the lift, m
+  std::vector<std::pair<std::string, double>> grasp_metrics;  // the grasp primitive's
   // Largest object-table normal force in the lift's last 0.5 s, ground truth: a long object whose
   // centre of mass rose while its far end still rests on the table pivoted, it was not lifted (the
   // trial judge's check, trial.cpp).
   double table_force_n = 0.0;
 };
 
+// `launch_offset_m`, `launch_turn_rad`: the launch centred this far along the grasp site's x from
+// it and turned this much more about the vertical (a perception error).
 PipelineResult pickUp(const std::string& object, const std::map<std::string, ParameterValue>& grasp_parameters,
-                      double object_yaw = 0.0) {
+                      double object_yaw = 0.0, double launch_offset_m = 0.0, double launch_turn_rad = 0.0) {
   test::TableScene scene({}, object, object_yaw);
   scene.session->setPreshape(HandPreshape{0.0, {1.0, 1.0, 1.0}});  // the cup, for every object
   // Centre over the object's grasp site (or its COM), palm x along the site's x.
   const btTransform site = graspFrame(*scene.object);
   const btVector3 ax = site.getBasis().getColumn(0);
   std::string why;
-  EXPECT_TRUE(scene.launch(site.getOrigin(), std::atan2(ax.y(), ax.x()), btQuaternion::getIdentity(), 0.03, &why)) << why;
+  EXPECT_TRUE(scene.launch(site.getOrigin() + ax * launch_offset_m, std::atan2(ax.y(), ax.x()) + launch_turn_rad, btQuaternion::getIdentity(), 0.03, &why)) << why;
   for (int i = 0; i < 100; ++i) scene.session->advance();
   const double z0 = scene.object->multibody().getBasePos().z();
   PipelineResult r;
@@ -38,9 +41,11 @@ PipelineResult pickUp(const std::string& object, const std::map<std::string, Par
   r.landing = runPrimitive(*scene.session, *landing, 15.0).outcome;
   if (r.landing != "succeeded") return r;
   auto grasp = test::makePrimitive("compliant_grasp", grasp_parameters);
-  r.grasp = runPrimitive(*scene.session, *grasp, 15.0, [&](const grasplab_sensor_frame&, const PrimitiveStep&) {
-              r.peak_force_n = std::max(r.peak_force_n, scene.peakFingerForce());
-            }).outcome;
+  const PrimitiveOutcome grasped = runPrimitive(*scene.session, *grasp, 15.0, [&](const grasplab_sensor_frame&, const PrimitiveStep&) {
+    r.peak_force_n = std::max(r.peak_force_n, scene.peakFingerForce());
+  });
+  r.grasp = grasped.outcome;
+  r.grasp_metrics = grasped.metrics;
   if (r.grasp != "succeeded") return r;
   auto lift = test::makePrimitive("lift_transport");
   std::vector<double> table_force_n;
@@ -54,6 +59,13 @@ PipelineResult pickUp(const std::string& object, const std::map<std::string, Par
   r.palm_force_n = measureContactForces(scene.world->bullet(), scene.session->rig()).palm_normal_force_n;
   r.com_in_palm = scene.session->truePalmPose().inverse() * scene.object->multibody().getBasePos();
   return r;
+}
+
+double metric(const PipelineResult& r, const std::string& name) {
+  for (const auto& [key, value] : r.grasp_metrics)
+    if (key == name) return value;
+  ADD_FAILURE() << "no grasp metric " << name;
+  return -1.0;
 }
 
 class PinchAndLift : public ::testing::TestWithParam<const char*> {};
@@ -93,6 +105,33 @@ TEST(Shovel, LyingAcrossTheTableItsHandleIsEnvelopedAndTheShovelLifted) {
   EXPECT_EQ(r.lift, "succeeded");
   EXPECT_GE(r.rise_m, 0.10) << "the shovel rose " << r.rise_m << " m";
   EXPECT_LT(r.table_force_n, kTouchingForceN) << "the shovel still rested on the table (" << r.table_force_n << " N): it pivoted, not lifted";
+}
+
+// compliant_grasp's regrasp (regrasp_attempts, one by default since 1.10.0). The screwdriver launched 15 mm
+// toward its 6 mm shaft from its centre of mass and turned by 0.15 rad, as a perception error
+// puts it: finger 1 of the cup's pair (at palm x -25 mm) closes on nothing and the pinch ends on
+// finger 2 and the thumb (Table I: none of 14 trials that ended so succeeded). With a regrasp the
+// hand opens, moves 12.5 mm along palm +x (the mean x of the fingertips that found the object, 0
+// and +25 mm, less that of all three, 0), lands again and pinches with all three.
+TEST(Regrasp, AFingerThatFindsNothingGraspsAgainTowardTheFingersThatFoundTheObject) {
+  const double toward_shaft_m = 0.015, turn_rad = 0.15;
+  const PipelineResult once = pickUp("screwdriver", {{"regrasp_attempts", ParameterValue::of(0.0)}}, 0.0, toward_shaft_m, turn_rad);
+  ASSERT_EQ(once.grasp, "succeeded");
+  ASSERT_EQ(metric(once, "fingers_on_object"), 2.0) << "the placement should leave a finger beside the object";
+  EXPECT_LT(metric(once, "contact_time_f1_s"), 0.0) << "finger 1 found nothing";
+  const PipelineResult again = pickUp("screwdriver", {{"regrasp_attempts", ParameterValue::of(1.0)}}, 0.0, toward_shaft_m, turn_rad);
+  ASSERT_EQ(again.grasp, "succeeded");
+  EXPECT_EQ(metric(again, "regrasps"), 1.0);
+  EXPECT_NEAR(metric(again, "regrasp_shift_m"), 0.0125, 0.001) << "along palm +x, away from finger 1";
+  EXPECT_EQ(metric(again, "fingers_on_object"), 3.0);
+  EXPECT_EQ(again.lift, "succeeded");
+  EXPECT_GE(again.rise_m, 0.10) << "rose " << again.rise_m << " m";
+  EXPECT_LT(again.table_force_n, kTouchingForceN) << "still rested on the table (" << again.table_force_n << " N)";
+  // With every finger on the object there is nothing to regrasp: the option changes nothing.
+  const PipelineResult centred = pickUp("screwdriver", {{"regrasp_attempts", ParameterValue::of(0.0)}}, 0.0, 0.0);
+  const PipelineResult centred_option = pickUp("screwdriver", {{"regrasp_attempts", ParameterValue::of(1.0)}}, 0.0, 0.0);
+  EXPECT_EQ(metric(centred_option, "regrasps"), 0.0);
+  EXPECT_EQ(centred_option.rise_m, centred.rise_m) << "bit for bit the grasp without the option";
 }
 
 TEST(Launch, APalmPoseThatPutsTheFingersIntoTheTableIsRefused) {

@@ -15,6 +15,11 @@
 // touch completes the pinch holds at its last waypoint, or presses or squeezes (last_finger).
 // Envelop: after the pinch the fingers get more torque while the hand pushes down, so the object
 // slips toward the palm, and they close fully.
+// Regrasp (regrasp_attempts, one by default since 1.10.0; not in the paper): a pinch that ends with a finger
+// closed to its last waypoint without touching anything, while another stopped on the object,
+// opens again, lifts the hand, moves it along the palm x axis (the grasp axis) toward the
+// fingers that found the object, comes down until the wrist force shows it pushing on the surface
+// (regrasp_press_n), and closes again from there.
 #include <grasplab/compliance.hpp>
 #include <grasplab/primitive.hpp>
 
@@ -32,7 +37,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     using grasplab::plugin::real;
     grasplab::plugin::PrimitiveInfo i;
     i.name = "compliant_grasp";
-    i.version = "1.9.0";
+    i.version = "1.10.0";
     i.description = "Force-compliant pinch or envelop grasp from the support surface (Algorithm 2)";
     i.parameters = {
         grasplab::plugin::choice("mode", "pinch,envelop", 0, "pinch: stop at object contact; envelop: then close around it"),
@@ -69,10 +74,18 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
         real("envelop_torque_nm", 1.4, 0.05, 1.5, "N m", "envelop: inner-joint torque after the pinch"),
         real("envelop_push_n", 12.0, 0.0, 30.0, "N", "envelop: surface push while the object slips toward the palm"),
         real("timeout_s", 14.0, 0.1, 300.0, "s", "fails with timeout after this long (README: 1.9.0, 8 s before; fingers creeping along the surface are waited for)"),
+        grasplab::plugin::integer("regrasp_attempts", 1, 0, 3, "",
+                                  "pinch: times a grasp that ends with a finger closed without touching anything (another on the object) opens, moves along the palm x axis toward the fingers that found the object and closes again; 0: off, 1.9.0's grasp (README: 1.10.0)"),
+        real("regrasp_lift_m", 0.02, 0.005, 0.1, "m", "regrasp: the hand rises this far along the palm normal before it moves"),
+        real("regrasp_max_shift_m", 0.02, 0.0, 0.1, "m",
+             "regrasp: the move along palm x is the mean x of the fingertips that found the object less that of all three (at the grasp's start), capped at this"),
+        real("regrasp_speed_mps", 0.02, 0.001, 0.2, "m/s", "regrasp: the hand's speed as it rises, moves and comes down again"),
+        real("regrasp_press_n", 5.0, 0.5, 10.0, "N",
+             "regrasp: the hand comes down until it pushes on the surface with this (about the landing's settled press; against a blocked hand 0.02 m/s delivers about 7 N), then closes again"),
         real("arm_position_hold_gain_per_s", 4.0, 0.0, 100.0, "1/s", "how stiffly the arm holds the hand on its path while this runs (1/s; the arm's own is 10): lower lets the contacts push the hand aside as the fingers land and close, as a backdrivable arm yields, instead of the fingers pushing the object away"),
     };
     for (auto& c : grasplab::plugin::complianceParameters()) i.parameters.push_back(c);
-    i.sensor_channels = GRASPLAB_SENSE_WRIST_FT | GRASPLAB_SENSE_STRAIN | GRASPLAB_SENSE_JOINTS;
+    i.sensor_channels = GRASPLAB_SENSE_WRIST_FT | GRASPLAB_SENSE_STRAIN | GRASPLAB_SENSE_JOINTS | GRASPLAB_SENSE_HAND_POSE;
     i.command_channels = GRASPLAB_COMMAND_HAND_TWIST | GRASPLAB_COMMAND_FINGER_TARGETS | GRASPLAB_COMMAND_FINGER_TORQUE;
     return i;
   }
@@ -101,9 +114,42 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     envelop_push_ = p.get("envelop_push_n");
     timeout_ = p.get("timeout_s");
     hold_gain_ = p.get("arm_position_hold_gain_per_s");
+    regrasp_attempts_ = p.getInt("regrasp_attempts");
+    regrasp_lift_ = p.get("regrasp_lift_m");
+    regrasp_max_shift_ = p.get("regrasp_max_shift_m");
+    regrasp_speed_ = p.get("regrasp_speed_mps");
+    regrasp_press_ = p.get("regrasp_press_n");
   }
 
   void start(const grasplab::plugin::SensorFrame& frame) override {
+    phase_ = Phase::Closing;
+    attempts_left_ = regrasp_attempts_;
+    regrasps_ = 0;
+    regrasp_shift_m_ = 0.0;
+    for (int f = 0; f < 3; ++f) {
+      start_tip_x_[static_cast<std::size_t>(f)] = frame.fingertip(f).x();
+      open_motor_[static_cast<std::size_t>(f)] = frame.fingerMotor(f);
+    }
+    beginClosing(frame);
+  }
+
+  grasplab::plugin::Status update(const grasplab::plugin::SensorFrame& frame, double dt, grasplab::plugin::Command& command) override {
+    if (phase_ != Phase::Closing) {
+      if (frame.time() > timeout_) return grasplab::plugin::Status::failed("timeout");
+      return regraspStep(frame, dt, command);
+    }
+    return closingStep(frame, dt, command);
+  }
+
+ private:
+  // Closing: Algorithm 2 (each attempt); the rest are a regrasp's steps (regraspStep).
+  enum class Phase { Closing, Reopen, Rise, Shift, Descend };
+  Phase phase_ = Phase::Closing;
+
+  // The closing of one attempt (Algorithm 2) from the fingers' present angles, with the wrist force
+  // now as its reference F_r.
+  void beginClosing(const grasplab::plugin::SensorFrame& frame) {
+    attempt_start_s_ = frame.time();
     force_ref_ = frame.wristForcePalm();
     compliance_.reset();
     for (int f = 0; f < 3; ++f) {
@@ -120,14 +166,14 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     sent_torque_ = false;
   }
 
-  grasplab::plugin::Status update(const grasplab::plugin::SensorFrame& frame, double dt, grasplab::plugin::Command& command) override {
+  grasplab::plugin::Status closingStep(const grasplab::plugin::SensorFrame& frame, double dt, grasplab::plugin::Command& command) {
     command.armHoldGains(enveloping_ ? -1.0 : hold_gain_, -1.0);  // the envelop pushes down: held as the arm holds
     if (!sent_torque_) {
       command.fingerTorqueLimits({closing_torque_, closing_torque_, closing_torque_});
       sent_torque_ = true;
     }
     // Object contact: strain departs from its value on the surface at the start (pinch stop).
-    const bool detecting = frame.time() >= reference_delay_;
+    const bool detecting = frame.time() - attempt_start_s_ >= reference_delay_;
     bool torque_changed = false;
     std::array<bool, 3> stopped_now{};
     const std::array<double, 3> waypoint_before = waypoint_;
@@ -216,6 +262,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     }
     const bool pinch_done = squeeze_together_ ? squeezing_ && frame.time() - squeeze_start_ >= squeeze_time_ : all_there && all_final;
     bool done = enveloping_ ? frame.time() - envelop_start_ > 0.4 && settled(frame) : (envelop_ ? all_there && all_final : pinch_done);
+    if (done && !envelop_ && beginRegrasp(frame, command)) return grasplab::plugin::Status::running();
     if (done) {
       if (!enveloping_ && !squeeze_together_) {
         // The finger whose touch completes the pinch holds at its last waypoint (where it touched;
@@ -242,13 +289,107 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
         stops += contact_time_[static_cast<std::size_t>(f)] >= 0 ? 1 : 0;
       }
       s.metric("fingers_on_object", stops).metric("grasp_duration_s", frame.time());
+      if (regrasp_attempts_ > 0) s.metric("regrasps", regrasps_).metric("regrasp_shift_m", regrasp_shift_m_);  // (none with 0: 1.9.0's records)
       return s;
     }
     if (frame.time() > timeout_) return grasplab::plugin::Status::failed("timeout");
     return grasplab::plugin::Status::running();
   }
 
- private:
+  // A pinch that ended with a finger closed to its last waypoint without stopping on anything,
+  // while another stopped on the object, starts a regrasp when attempts are left (and time for
+  // one): the move along palm x is the mean x of the fingertips that found the object less that
+  // of all three, where they stood at the grasp's start (palm frame, m), capped. A move under 1 mm
+  // (the thumb alone missing: the pair's mean is the hand's) is not worth one.
+  bool beginRegrasp(const grasplab::plugin::SensorFrame& frame, grasplab::plugin::Command& command) {
+    if (attempts_left_ <= 0 || frame.time() > timeout_ - kRegraspTimeS) return false;
+    int found = 0;
+    bool missed = false;
+    double x_found = 0.0, x_all = 0.0;
+    for (std::size_t i = 0; i < 3; ++i) {
+      x_all += start_tip_x_[i];
+      if (contact_time_[i] < 0.0) missed = true;
+      else if (pressed_[i]) ++found, x_found += start_tip_x_[i];
+    }
+    if (!missed || found == 0) return false;
+    const double shift = std::clamp(x_found / found - x_all / 3.0, -regrasp_max_shift_, regrasp_max_shift_);
+    if (std::abs(shift) < 1e-3) return false;
+    --attempts_left_;
+    ++regrasps_;
+    regrasp_shift_m_ += shift;
+    shift_m_ = shift;
+    phase_ = Phase::Reopen;
+    phase_start_s_ = frame.time();
+    waypoint_ = open_motor_;
+    command.fingerTorqueLimits({closing_torque_, closing_torque_, closing_torque_});
+    command.fingerTargets(waypoint_);
+    command.handTwist(Vec3::Zero(), Vec3::Zero());
+    return true;
+  }
+
+  // Reopen (the fingers back to where the grasp started them, the hand keeping its press on the
+  // surface as while closing), rise along the palm normal, move along palm x, come down until the
+  // hand pushes on the surface with regrasp_press_n (N, filtered, against the free-air reading at
+  // the top of the rise), then close again.
+  grasplab::plugin::Status regraspStep(const grasplab::plugin::SensorFrame& frame, double dt, grasplab::plugin::Command& command) {
+    command.armHoldGains(hold_gain_, -1.0);
+    const Vec3 palm = frame.palmPose().translation();
+    const Eigen::Matrix3d palm_axes = frame.palmPose().linear();
+    const double in_phase_s = frame.time() - phase_start_s_;
+    switch (phase_) {
+      case Phase::Reopen: {
+        command.fingerTargets(waypoint_);
+        const double f_n = (frame.wristForcePalm() - force_ref_).dot(Vec3(0, 0, 1));
+        compliance_.filter(f_n, dt);
+        command.handTwist(Vec3(0, 0, compliance_.velocity(attractive_)), Vec3::Zero());
+        bool open = in_phase_s >= kSettleS;
+        for (int f = 0; f < 3; ++f) open = open && (frame.fingerReached(f) || frame.fingerStuck(f));
+        if (open) nextPhase(Phase::Rise, frame);
+        break;
+      }
+      case Phase::Rise:
+        command.handTwist(Vec3(0, 0, -regrasp_speed_), Vec3::Zero());
+        if ((palm - phase_start_pos_).norm() >= regrasp_lift_) {
+          air_force_ = frame.wristForcePalm();  // the hand's own load, moving steadily in free air
+          nextPhase(Phase::Shift, frame);
+        }
+        break;
+      case Phase::Shift: {
+        const double moved = (palm - phase_start_pos_).dot(palm_axes.col(0));
+        command.handTwist(Vec3((shift_m_ > 0 ? 1.0 : -1.0) * regrasp_speed_, 0, 0), Vec3::Zero());
+        if (std::abs(moved) >= std::abs(shift_m_)) {
+          compliance_.reset();
+          nextPhase(Phase::Descend, frame);
+        }
+        break;
+      }
+      case Phase::Descend: {
+        command.handTwist(Vec3(0, 0, regrasp_speed_), Vec3::Zero());
+        const double push = compliance_.filter((frame.wristForcePalm() - air_force_).dot(Vec3(0, 0, 1)), dt);
+        if (push >= regrasp_press_) {
+          command.handTwist(Vec3::Zero(), Vec3::Zero());
+          compliance_.reset();
+          phase_ = Phase::Closing;
+          beginClosing(frame);
+          break;
+        }
+        if ((palm - phase_start_pos_).norm() > regrasp_lift_ + kExtraDescentM)
+          return grasplab::plugin::Status::failed("missed: the regrasp came down " + std::to_string(regrasp_lift_ + kExtraDescentM) +
+                                                  " m without finding the surface");
+        break;
+      }
+      case Phase::Closing:
+        break;
+    }
+    return grasplab::plugin::Status::running();
+  }
+
+  void nextPhase(Phase next, const grasplab::plugin::SensorFrame& frame) {
+    phase_ = next;
+    phase_start_s_ = frame.time();
+    phase_start_pos_ = frame.palmPose().translation();
+  }
+
   // Inner-joint torque ceilings, N m: the grasp torque for the fingers that squeeze the object,
   // the closing torque for the others.
   std::array<double, 3> torqueLimits(const std::array<bool, 3>& squeezing) const {
@@ -265,6 +406,16 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
   }
 
   enum class LastFinger { Hold = 0, Press = 1, Squeeze = 2 };
+  // Regrasp: time a regrasp needs at least (reopen, rise, move, come down, close: s), the wait
+  // before the fingers' reached flags refer to the reopening targets (s), and how far past its
+  // rise it may come down looking for the surface (m).
+  static constexpr double kRegraspTimeS = 6.0, kSettleS = 0.1, kExtraDescentM = 0.03;
+  int regrasp_attempts_ = 1, attempts_left_ = 0, regrasps_ = 0;
+  double regrasp_lift_ = 0.02, regrasp_max_shift_ = 0.02, regrasp_speed_ = 0.02, regrasp_press_ = 5.0;
+  double regrasp_shift_m_ = 0.0, shift_m_ = 0.0;           // m: the moves made in all, and the present one's
+  double attempt_start_s_ = 0.0, phase_start_s_ = 0.0;     // s, since the primitive started
+  std::array<double, 3> start_tip_x_{}, open_motor_{};     // m (palm x), rad: at the grasp's start
+  Vec3 air_force_ = Vec3::Zero(), phase_start_pos_ = Vec3::Zero();  // N (palm frame): the hand in free air; m (world)
   LastFinger last_finger_ = LastFinger::Hold;
   double blocked_lag_ = 0.15;
   std::array<bool, 3> pressed_{};
