@@ -3,7 +3,10 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "grasplab/experiment.hpp"
 #include "grasplab/ground_truth.hpp"
@@ -83,6 +86,13 @@ inline std::unique_ptr<PrimitiveInstance> makePrimitive(const std::string& name,
   const std::vector<double> values = resolveParameters(lib->description(), given, problems);
   if (!problems.empty()) throw std::runtime_error(problems.front());
   return std::make_unique<PrimitiveInstance>(lib, values);
+}
+
+// A primitive's metric by name (PrimitiveOutcome::metrics), if it reported one.
+inline std::optional<double> findMetric(const std::vector<std::pair<std::string, double>>& metrics, const std::string& name) {
+  for (const auto& [key, value] : metrics)
+    if (key == name) return value;
+  return std::nullopt;
 }
 
 }  // namespace grasplab::test

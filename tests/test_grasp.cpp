@@ -62,10 +62,9 @@ PipelineResult pickUp(const std::string& object, const std::map<std::string, Par
 }
 
 double metric(const PipelineResult& r, const std::string& name) {
-  for (const auto& [key, value] : r.grasp_metrics)
-    if (key == name) return value;
-  ADD_FAILURE() << "no grasp metric " << name;
-  return -1.0;
+  const std::optional<double> value = test::findMetric(r.grasp_metrics, name);
+  if (!value) ADD_FAILURE() << "no grasp metric " << name;
+  return value.value_or(-1.0);
 }
 
 class PinchAndLift : public ::testing::TestWithParam<const char*> {};

@@ -42,11 +42,7 @@ LandingResult land(const HandPreshape& preshape, const btQuaternion& tilt) {
   return r;
 }
 
-double metric(const PrimitiveOutcome& o, const std::string& name) {
-  for (const auto& [n, v] : o.metrics)
-    if (n == name) return v;
-  return -1.0;
-}
+double metric(const PrimitiveOutcome& o, const std::string& name) { return test::findMetric(o.metrics, name).value_or(-1.0); }
 
 const HandPreshape kCup{0.0, {1.0, 1.0, 1.0}};  // fingertips 12 cm apart, tips leaning in
 

@@ -245,8 +245,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
     bool stuck_on_surface = false;
     for (int f = 0; f < 3; ++f) stuck_on_surface = stuck_on_surface || (!stopped_[static_cast<std::size_t>(f)] && frame.fingerStuck(f));
     const double target_force = enveloping_ ? envelop_push_ : attractive_ - (stuck_on_surface ? stuck_relief_ : 0.0);
-    const double f_n = (frame.wristForcePalm() - force_ref_).dot(Vec3(0, 0, 1));
-    compliance_.filter(f_n, dt);
+    compliance_.filter(pushAlongPalmNormal(frame, force_ref_), dt);
     const double v = compliance_.velocity(target_force);
     command.handTwist(Vec3(0, 0, v), Vec3::Zero());
 
@@ -334,15 +333,12 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
   grasplab::plugin::Status regraspStep(const grasplab::plugin::SensorFrame& frame, double dt, grasplab::plugin::Command& command) {
     command.armHoldGains(hold_gain_, -1.0);
     const Vec3 palm = frame.palmPose().translation();
-    const Eigen::Matrix3d palm_axes = frame.palmPose().linear();
-    const double in_phase_s = frame.time() - phase_start_s_;
     switch (phase_) {
       case Phase::Reopen: {
         command.fingerTargets(waypoint_);
-        const double f_n = (frame.wristForcePalm() - force_ref_).dot(Vec3(0, 0, 1));
-        compliance_.filter(f_n, dt);
+        compliance_.filter(pushAlongPalmNormal(frame, force_ref_), dt);
         command.handTwist(Vec3(0, 0, compliance_.velocity(attractive_)), Vec3::Zero());
-        bool open = in_phase_s >= kSettleS;
+        bool open = frame.time() - phase_start_s_ >= kSettleS;
         for (int f = 0; f < 3; ++f) open = open && (frame.fingerReached(f) || frame.fingerStuck(f));
         if (open) nextPhase(Phase::Rise, frame);
         break;
@@ -355,7 +351,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
         }
         break;
       case Phase::Shift: {
-        const double moved = (palm - phase_start_pos_).dot(palm_axes.col(0));
+        const double moved = (palm - phase_start_pos_).dot(frame.palmPose().linear().col(0));  // along palm x
         command.handTwist(Vec3((shift_m_ > 0 ? 1.0 : -1.0) * regrasp_speed_, 0, 0), Vec3::Zero());
         if (std::abs(moved) >= std::abs(shift_m_)) {
           compliance_.reset();
@@ -365,7 +361,7 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
       }
       case Phase::Descend: {
         command.handTwist(Vec3(0, 0, regrasp_speed_), Vec3::Zero());
-        const double push = compliance_.filter((frame.wristForcePalm() - air_force_).dot(Vec3(0, 0, 1)), dt);
+        const double push = compliance_.filter(pushAlongPalmNormal(frame, air_force_), dt);
         if (push >= regrasp_press_) {
           command.handTwist(Vec3::Zero(), Vec3::Zero());
           compliance_.reset();
@@ -382,6 +378,12 @@ class CompliantGrasp final : public grasplab::plugin::Primitive {
         break;
     }
     return grasplab::plugin::Status::running();
+  }
+
+  // The hand's push along the palm normal (N, toward the fingertips) beyond a reference reading of
+  // the wrist force (palm frame).
+  static double pushAlongPalmNormal(const grasplab::plugin::SensorFrame& frame, const Vec3& reference) {
+    return (frame.wristForcePalm() - reference).z();
   }
 
   void nextPhase(Phase next, const grasplab::plugin::SensorFrame& frame) {
